@@ -1,0 +1,181 @@
+r"""Galerkin reduction of Eq. (11) on the simply supported modes, Eqs. (13)–(22).
+
+With :math:`\lambda(\xi,\tau)=\sum_{m=1}^{N}\psi_m(\tau)\phi_m(\xi)` and the
+orthonormal modes :math:`\phi_m=\sqrt2\sin(m\pi\xi)` (they satisfy Eq. (12)),
+projection of Eq. (11) on :math:`\phi_j` gives, for ``j = 1 … N``,
+
+.. math::
+
+   \ddot\psi_j + c_{j1}\psi_j + \psi_j\sum_m K_{jm}\psi_m^2 + c_{j3}D^\alpha\psi_j
+   + \sum_k G_{jk}\dot\psi_k = f_j\cos\Omega\tau ,
+
+the N-mode form of Eqs. (15)–(16).  The coefficients (derived, see the chapter
+"Galerkin reduction") are
+
+* Eq. (17): :math:`c_{j1} = \beta (j\pi)^2[\gamma (j\pi)^2 + 1 - u^2]`;
+* Eqs. (18), (20): the stretching integral projects to
+  :math:`K_{jm} = \tfrac12\varepsilon\chi\beta (j\pi)^2 (m\pi)^2`, so
+  :math:`c_{j2} = K_{jj} = \tfrac12\varepsilon\chi\beta (j\pi)^4` and the cross
+  term of the two-mode model is :math:`c_{j4} = K_{jk} = 2\varepsilon\chi\beta\pi^4`
+  (:math:`j\ne k`).  The paper prints Eqs. (18) and (20) identically; read
+  literally, Eq. (20) would give :math:`c_{j4}=c_{j2}`, which is wrong;
+* Eq. (19): :math:`c_{j3} = \beta\eta (j\pi)^4` with :math:`\eta=\varepsilon\bar\eta`;
+* Eq. (21): :math:`G_{jk} = 2\beta u\int_0^1\phi_k'\phi_j\,d\xi
+  = 2\beta u\,\frac{2jk\,[1-(-1)^{j+k}]}{j^2-k^2}` (zero for ``j = k``), so
+  :math:`c_{15}=G_{12}=-16\beta u/3` and :math:`c_{25}=G_{21}=+16\beta u/3`;
+* Eq. (22): :math:`f_j = \varepsilon\bar F\phi_j(\xi_0)`.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .params import Params, critical_velocity
+
+__all__ = ["Model", "mode_shape"]
+
+
+def mode_shape(n, xi, derivative=0):
+    r"""Simply supported mode :math:`\phi_n(\xi)=\sqrt2\sin(n\pi\xi)` or its derivative.
+
+    Parameters
+    ----------
+    n : int
+        Mode number, n ≥ 1.
+    xi : array_like
+        Axial coordinate(s) ξ in [0, 1].
+    derivative : int
+        Order of the ξ-derivative (0 … 4).
+    """
+    k = n * np.pi
+    xi = np.asarray(xi, dtype=float)
+    phase = derivative * np.pi / 2
+    return np.sqrt(2.0) * k**derivative * np.sin(k * xi + phase)
+
+
+@dataclass(frozen=True)
+class Model:
+    """N-mode Galerkin model of the pipe, Eqs. (15)–(22), generalised to ``n_modes``.
+
+    Parameters
+    ----------
+    params : Params
+        Dimensionless parameters (Eq. (10)).
+    n_modes : int
+        Number of simply supported modes kept (the paper uses 2).
+
+    Attributes
+    ----------
+    c1 : ndarray, shape (N,)
+        Linear stiffness c_j1, Eq. (17).
+    cubic : ndarray, shape (N, N)
+        Stretching coefficients K_jm: the cubic force on mode j is
+        ψ_j Σ_m K_jm ψ_m² (Eqs. (18), (20)).
+    c3 : ndarray, shape (N,)
+        Fractional damping c_j3, Eq. (19).
+    gyro : ndarray, shape (N, N)
+        Gyroscopic matrix G_jk (Eq. (21)); c_15 = G[0, 1], c_25 = G[1, 0].
+    force_shape : ndarray, shape (N,)
+        Modal force per unit F̄, ε φ_j(ξ0) (Eq. (22)).
+    """
+
+    params: Params = field(default_factory=Params)
+    n_modes: int = 2
+    c1: np.ndarray = field(init=False, repr=False, compare=False)
+    cubic: np.ndarray = field(init=False, repr=False, compare=False)
+    c3: np.ndarray = field(init=False, repr=False, compare=False)
+    gyro: np.ndarray = field(init=False, repr=False, compare=False)
+    force_shape: np.ndarray = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        if not isinstance(self.params, Params):
+            raise ValueError(f"params must be a fracpipe.Params, got {type(self.params).__name__}")
+        n = self.n_modes
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+            raise ValueError(f"n_modes={n!r} is outside the valid range: an integer >= 1")
+        object.__setattr__(self, "n_modes", int(n))
+        p = self.params
+        j = np.arange(1, n + 1, dtype=float)
+        k = j * np.pi
+        c1 = p.beta * k**2 * (p.gamma * k**2 + 1.0 - p.u**2)
+        cubic = 0.5 * p.eps * p.chi * p.beta * np.outer(k**2, k**2)
+        c3 = p.beta * p.eta * k**4
+        J, K = np.meshgrid(j, j, indexing="ij")
+        with np.errstate(divide="ignore", invalid="ignore"):
+            integral = np.where(J == K, 0.0, 2 * J * K * (1 - (-1.0) ** (J + K)) / (J**2 - K**2))
+        gyro = 2.0 * p.beta * p.u * integral
+        force_shape = p.eps * mode_shape(j, p.xi0)
+        for name, value in dict(c1=c1, cubic=cubic, c3=c3, gyro=gyro, force_shape=force_shape).items():
+            value.setflags(write=False)
+            object.__setattr__(self, name, value)
+
+    # ------------------------------------------------------------------ derived quantities
+    @property
+    def c2(self) -> np.ndarray:
+        """Self-stretching coefficients c_j2 = K_jj, Eq. (18)."""
+        return np.diag(self.cubic).copy()
+
+    @property
+    def omega(self) -> np.ndarray:
+        """Natural frequencies ω_n = √c_n1 used by the MMS (NaN for a mode past divergence)."""
+        c1 = np.asarray(self.c1, dtype=float)
+        return np.sqrt(np.where(c1 > 0, c1, np.nan))
+
+    @property
+    def critical_velocities(self) -> np.ndarray:
+        """Divergence velocities u_cr,n = √(1 + γ (nπ)²), n = 1 … N."""
+        return critical_velocity(np.arange(1, self.n_modes + 1), self.params.gamma)
+
+    @property
+    def u_cr1(self) -> float:
+        """First divergence velocity u_cr1 = √(1 + γπ²)."""
+        return float(critical_velocity(1, self.params.gamma))
+
+    def require_subcritical(self) -> None:
+        """Raise ``ValueError`` unless u < u_cr1 (the straight pipe is stable).
+
+        Every nonlinear analysis about the straight configuration calls this:
+        past u_cr1 the pipe has buckled and the expansion no longer applies.
+        """
+        if self.params.u >= self.u_cr1:
+            raise ValueError(
+                f"u={self.params.u:g} is not subcritical: the nonlinear analysis about the straight "
+                f"pipe needs 0 <= u < u_cr1 = {self.u_cr1:.6g} (the pipe has buckled beyond it)"
+            )
+
+    def require_mode(self, mode) -> int:
+        """Validate a mode number 1 ≤ mode ≤ n_modes and return it as int."""
+        if isinstance(mode, bool) or not isinstance(mode, (int, np.integer)) or not 1 <= mode <= self.n_modes:
+            raise ValueError(f"mode={mode!r} is outside the valid range: an integer in [1, {self.n_modes}]")
+        return int(mode)
+
+    def replace(self, **changes) -> "Model":
+        """Rebuild the model with some ``Params`` fields changed (``n_modes`` may be changed too)."""
+        n = changes.pop("n_modes", self.n_modes)
+        return Model(self.params.replace(**changes), n_modes=n)
+
+    def coefficients(self) -> dict:
+        """The coefficients under the paper's names (c11, c12, …, c15, c25, f1 …).
+
+        ``c_j4`` and ``c_j5`` are listed for the two-mode pairs (j, 3 − j) only; the
+        full matrices are :attr:`cubic` and :attr:`gyro`.  ``f_j`` is per unit F̄.
+        """
+        out = {}
+        for j in range(self.n_modes):
+            n = j + 1
+            out[f"c{n}1"] = float(self.c1[j])
+            out[f"c{n}2"] = float(self.cubic[j, j])
+            out[f"c{n}3"] = float(self.c3[j])
+            if self.n_modes >= 2 and n <= 2:
+                other = 1 - j
+                out[f"c{n}4"] = float(self.cubic[j, other])
+                out[f"c{n}5"] = float(self.gyro[j, other])
+            out[f"f{n}"] = float(self.force_shape[j])
+        return out
+
+    # ------------------------------------------------------------------ equations of motion
+    def cubic_force(self, psi):
+        """Stretching force ψ_j Σ_m K_jm ψ_m² for states ``psi`` of shape (..., N)."""
+        psi = np.asarray(psi, dtype=float)
+        return psi * ((psi**2) @ self.cubic.T)

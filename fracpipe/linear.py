@@ -1,0 +1,111 @@
+r"""Linear analysis of the Galerkin model (paper §3.2, Fig. 3).
+
+The linearised N-mode system is
+
+.. math:: \ddot\psi + G\dot\psi + \operatorname{diag}(c_{j1})\psi
+          + \operatorname{diag}(c_{j3})D^\alpha\psi = 0 .
+
+With :math:`\psi = v e^{s\tau}` (and :math:`D^\alpha e^{s\tau}=s^\alpha e^{s\tau}`,
+the steady-state rule of Eq. (29)) the eigenvalues solve
+:math:`\det Q(s)=0`, :math:`Q(s)=s^2I+sG+s^\alpha C_3+C_1`.  For α = 1 this is a
+quadratic eigenvalue problem solved exactly by a companion linearisation; for
+α < 1 each eigenvalue is continued from the α = 1 spectrum by Newton's method on
+:math:`\det Q` (the branch cut of :math:`s^\alpha` on the negative real axis is
+avoided because the continued eigenvalues stay off it).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .galerkin import Model
+
+__all__ = ["eigenvalues", "LinearSweep", "sweep_velocity"]
+
+
+def _companion_eigs(model: Model, damping: np.ndarray) -> np.ndarray:
+    n = model.n_modes
+    C = model.gyro + damping
+    A = np.zeros((2 * n, 2 * n))
+    A[:n, n:] = np.eye(n)
+    A[n:, :n] = -np.diag(model.c1)
+    A[n:, n:] = -C
+    return np.linalg.eigvals(A)
+
+
+def eigenvalues(model: Model, *, tol=1e-13, maxiter=50) -> np.ndarray:
+    """Eigenvalues s of the linearised Galerkin system, sorted by imaginary part.
+
+    Parameters
+    ----------
+    model : Model
+        The Galerkin model; its ``params.alpha`` selects the damping law.
+
+    Returns
+    -------
+    ndarray of complex, shape (2N,)
+        ``s = Re s + i Im s``: Im s is the damped frequency, −Re s the damping
+        (Re s > 0 means instability: divergence if Im s = 0, flutter otherwise).
+    """
+    alpha = model.params.alpha
+    s0 = _companion_eigs(model, np.diag(model.c3))
+    if alpha == 1.0:
+        return s0[np.lexsort((s0.real, s0.imag))]
+    out = np.empty_like(s0)
+    C1 = np.diag(model.c1)
+    C3 = np.diag(model.c3)
+    I = np.eye(model.n_modes)
+    for i, s in enumerate(s0):
+        if abs(s.imag) < 1e-12 and s.real < 0:
+            out[i] = s  # on the branch cut: keep the viscous estimate
+            continue
+        for _ in range(maxiter):
+            Q = s * s * I + s * model.gyro + s**alpha * C3 + C1
+            dQ = 2 * s * I + model.gyro + alpha * s ** (alpha - 1) * C3
+            step = 1.0 / np.trace(np.linalg.solve(Q, dQ))
+            s = s - step
+            if abs(step) <= tol * max(1.0, abs(s)):
+                break
+        out[i] = s
+    return out[np.lexsort((out.real, out.imag))]
+
+
+@dataclass(frozen=True)
+class LinearSweep:
+    """Eigenvalues along a sweep of the flow velocity (Fig. 3).
+
+    Attributes
+    ----------
+    u : ndarray, shape (M,)
+    s : ndarray of complex, shape (M, 2N)
+        Eigenvalues at each u, sorted by imaginary part (upper half first after
+        the conjugates: columns ``N …2N−1`` have Im s ≥ 0).
+    """
+
+    u: np.ndarray
+    s: np.ndarray
+
+    @property
+    def frequencies(self) -> np.ndarray:
+        """Im s of the N eigenvalues with Im s ≥ 0, shape (M, N)."""
+        n = self.s.shape[1] // 2
+        return self.s[:, n:].imag
+
+    @property
+    def dampings(self) -> np.ndarray:
+        """Re s of the same N eigenvalues, shape (M, N)."""
+        n = self.s.shape[1] // 2
+        return self.s[:, n:].real
+
+    def first_instability(self) -> float:
+        """Smallest swept u at which some eigenvalue has Re s > 0 (NaN if none)."""
+        unstable = (self.s.real > 1e-12).any(axis=1)
+        return float(self.u[np.argmax(unstable)]) if unstable.any() else float("nan")
+
+
+def sweep_velocity(model: Model, u) -> LinearSweep:
+    """Eigenvalues of ``model`` rebuilt at each flow velocity in ``u``."""
+    u = np.asarray(u, dtype=float)
+    s = np.array([eigenvalues(model.replace(u=float(ui))) for ui in u])
+    return LinearSweep(u=u, s=s)

@@ -1,0 +1,198 @@
+r"""Direct time integration of the Galerkin ODEs with the Caputo derivative.
+
+This is the *reference* integrator: simple, independent of the multiple-scales
+algebra, and O(N²) in the number of steps (a full Grünwald–Letnikov history).
+It integrates
+
+.. math:: \ddot\psi + G\dot\psi + C_1\psi + \psi\odot(K\psi^{\odot2})
+          + C_3\,{}^C_0D^\alpha\psi = \bar F\,\varepsilon\phi(\xi_0)\cos\Omega\tau
+
+from given ψ(0), ψ̇(0).  Discretisation:
+
+* ψ̈ and ψ̇ by central differences (second order, explicit except for the
+  constant gyroscopic matrix, which is solved for once);
+* the Caputo derivative by Grünwald–Letnikov weights applied to ψ − ψ(0),
+  ``GL_n = h^{-α} Σ_k w_k (ψ_{n−k} − ψ_0)``, which is a second-order
+  approximation at the shifted time t_n − αh/2; the shift is removed by
+  ``D_n ≈ GL_n + (α/2)(GL_n − GL_{n−1})``, second order at t_n for smooth
+  solutions (for α = 1 this is exactly the BDF2 derivative).
+
+A later issue replaces it by a fast convolution-quadrature integrator; this
+module stays as the O(N²) reference.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .galerkin import Model
+
+__all__ = ["gl_weights", "Solution", "integrate", "harmonic", "SteadyState", "steady_response"]
+
+
+def gl_weights(alpha, n):
+    """Grünwald–Letnikov weights w_k = (−1)^k C(α, k), k = 0 … n−1."""
+    w = np.empty(n)
+    w[0] = 1.0
+    k = np.arange(1, n)
+    w[1:] = np.cumprod(1.0 - (alpha + 1.0) / k)
+    return w
+
+
+@dataclass(frozen=True)
+class Solution:
+    """Result of :func:`integrate`.
+
+    Attributes
+    ----------
+    t : ndarray, shape (n_steps + 1,)
+    y : ndarray, shape (n_steps + 1, B, N)
+        Modal coordinates ψ_j for each batch member.
+    v : ndarray, shape (B, N)
+        Velocity at the final time (for continuation).
+    """
+
+    t: np.ndarray
+    y: np.ndarray
+    v: np.ndarray
+
+
+def integrate(model: Model, t_end, dt, *, F=0.0, Omega=0.0, y0=None, v0=None) -> Solution:
+    """Integrate the N-mode Galerkin system from τ = 0 to ``t_end``.
+
+    Parameters
+    ----------
+    model : Model
+        Galerkin model (coefficients as in Eqs. (15)–(22)).
+    t_end : float
+        Final time.
+    dt : float
+        Step size h (take ω_max h ≲ 0.2 for accuracy; stability needs ω_max h < 2).
+    F : float or array_like, shape (B,)
+        Force amplitude(s) F̄; a batch is formed by broadcasting F and Omega.
+    Omega : float or array_like, shape (B,)
+        Forcing frequency (frequencies) Ω.
+    y0, v0 : array_like, shape (N,) or (B, N), optional
+        Initial displacement and velocity (default: rest).
+
+    Returns
+    -------
+    Solution
+    """
+    if not (np.isfinite(t_end) and np.isfinite(dt) and dt > 0 and t_end > 0):
+        raise ValueError(f"t_end={t_end!r} and dt={dt!r} must be finite and positive")
+    F, Omega = np.broadcast_arrays(np.atleast_1d(np.asarray(F, float)), np.atleast_1d(np.asarray(Omega, float)))
+    B, N = F.size, model.n_modes
+    h = float(dt)
+    n_steps = int(round(t_end / h))
+    y0 = np.broadcast_to(np.zeros(N) if y0 is None else np.asarray(y0, float), (B, N)).copy()
+    v0 = np.broadcast_to(np.zeros(N) if v0 is None else np.asarray(v0, float), (B, N)).copy()
+    alpha = model.params.alpha
+    w = gl_weights(alpha, n_steps + 2) * h ** (-alpha)
+    c1, c3, G = np.asarray(model.c1), np.asarray(model.c3), np.asarray(model.gyro)
+    fshape = np.asarray(model.force_shape)
+    I = np.eye(N)
+    Ainv = np.linalg.inv(I + 0.5 * h * G)
+    Bm = I - 0.5 * h * G
+    t = h * np.arange(n_steps + 1)
+    Y = np.empty((n_steps + 1, B, N))
+    Y[0] = y0
+    dev = np.empty((n_steps + 1, B, N))  # ψ − ψ0, the Caputo history
+    dev[0] = 0.0
+
+    def rhs(n, yn, Dn):
+        force = (F * np.cos(Omega * t[n]))[:, None] * fshape
+        return force - c1 * yn - model.cubic_force(yn) - c3 * Dn
+
+    D_prev = np.zeros((B, N))
+    r0 = rhs(0, y0, D_prev)
+    y_prev = y0 - h * v0 + 0.5 * h * h * (r0 - v0 @ G.T)
+    half_alpha = 0.5 * alpha
+    for n in range(n_steps):
+        yn = Y[n]
+        if n == 0:
+            Dn = np.zeros((B, N))
+            gl = Dn
+        else:
+            gl = np.tensordot(w[: n + 1], dev[n::-1], axes=(0, 0))
+            Dn = gl + half_alpha * (gl - D_prev)
+        D_prev = gl
+        r = rhs(n, yn, Dn)
+        y_next = (h * h * r + 2.0 * yn - y_prev @ Bm.T) @ Ainv.T
+        y_prev = yn
+        Y[n + 1] = y_next
+        dev[n + 1] = y_next - y0
+    # final velocity by a one-sided second-order difference
+    v_end = (3 * Y[-1] - 4 * Y[-2] + Y[-3]) / (2 * h) if n_steps >= 2 else v0
+    return Solution(t=t, y=Y, v=v_end)
+
+
+def harmonic(t, y, frequency):
+    """Complex amplitude c of the component Re(c e^{iΩt}) over the samples given.
+
+    The samples must span whole periods of ``frequency`` on a uniform grid
+    (then the rectangle rule is exact for the harmonics of Ω).
+
+    Returns
+    -------
+    ndarray of complex, shape y.shape[1:]
+        ``abs(c)`` is the amplitude, ``angle(c)`` the phase.
+    """
+    t = np.asarray(t, dtype=float)
+    e = np.exp(-1j * np.multiply.outer(t, np.atleast_1d(frequency)))
+    e = e.reshape(e.shape + (1,) * (np.ndim(y) - 2))
+    return 2.0 * np.mean(np.asarray(y)[..., :] * e, axis=0)
+
+
+@dataclass(frozen=True)
+class SteadyState:
+    """Steady-state harmonic content measured from a simulation.
+
+    Attributes
+    ----------
+    amplitude : ndarray, shape (B, N)
+        |c| of the measured harmonic (``order``·Ω) of each mode.
+    phase : ndarray, shape (B, N)
+    drift : ndarray, shape (B, N)
+        Relative change of the amplitude between the last two measurement
+        windows: an estimate of how settled the response is.
+    y, v : ndarray, shape (B, N)
+        Final state, to continue a sweep from.
+    """
+
+    amplitude: np.ndarray
+    phase: np.ndarray
+    drift: np.ndarray
+    y: np.ndarray
+    v: np.ndarray
+
+
+def steady_response(model: Model, F, Omega, *, settle_periods=300, measure_periods=20,
+                    steps_per_period=128, order=1.0, y0=None, v0=None) -> SteadyState:
+    """Integrate to steady state and measure the ``order``·Ω harmonic.
+
+    The step is Ω-periodic (``steps_per_period`` per forcing period) so each
+    measurement window covers whole periods.  Only scalar Ω is accepted here
+    (the step depends on it); F may be a batch.
+
+    Memory transients of the Caputo derivative decay algebraically (like
+    τ^{−α} times the history mismatch), not exponentially, so ``drift`` should
+    be inspected rather than trusted to vanish after a few damping times.
+    """
+    Omega = float(Omega)
+    if not Omega > 0:
+        raise ValueError(f"Omega={Omega!r} must be positive")
+    T = 2 * np.pi / Omega
+    h = T / steps_per_period
+    total = settle_periods + 2 * measure_periods
+    sol = integrate(model, total * T, h, F=F, Omega=Omega, y0=y0, v0=v0)
+    m = measure_periods * steps_per_period
+    last = slice(-m - 1, -1)
+    prev = slice(-2 * m - 1, -m - 1)
+    c_last = harmonic(sol.t[last], sol.y[last], order * Omega)
+    c_prev = harmonic(sol.t[prev], sol.y[prev], order * Omega)
+    amp = np.abs(c_last)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        drift = np.abs(amp - np.abs(c_prev)) / amp
+    return SteadyState(amplitude=amp, phase=np.angle(c_last), drift=drift, y=sol.y[-1], v=sol.v)
