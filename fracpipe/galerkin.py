@@ -105,7 +105,9 @@ class Model:
         with np.errstate(divide="ignore", invalid="ignore"):
             integral = np.where(J == K, 0.0, 2 * J * K * (1 - (-1.0) ** (J + K)) / (J**2 - K**2))
         gyro = 2.0 * p.beta * p.u * integral
-        force_shape = p.eps * mode_shape(j, p.xi0)
+        shape = mode_shape(j, p.xi0)
+        shape[np.abs(shape) < 1e-12] = 0.0  # exact nodes (e.g. mode 2 at mid-span)
+        force_shape = p.eps * shape
         for name, value in dict(c1=c1, cubic=cubic, c3=c3, gyro=gyro, force_shape=force_shape).items():
             value.setflags(write=False)
             object.__setattr__(self, name, value)

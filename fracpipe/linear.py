@@ -21,7 +21,7 @@ import numpy as np
 
 from .galerkin import Model
 
-__all__ = ["eigenvalues", "LinearSweep", "sweep_velocity"]
+__all__ = ["eigenvalues", "LinearSweep", "sweep_velocity", "Threshold", "instability_thresholds"]
 
 
 def _companion_eigs(model: Model, damping: np.ndarray) -> np.ndarray:
@@ -109,3 +109,57 @@ def sweep_velocity(model: Model, u) -> LinearSweep:
     u = np.asarray(u, dtype=float)
     s = np.array([eigenvalues(model.replace(u=float(ui))) for ui in u])
     return LinearSweep(u=u, s=s)
+
+
+@dataclass(frozen=True)
+class Threshold:
+    """A change in the number of unstable eigenvalues along a velocity sweep.
+
+    Attributes
+    ----------
+    u : float
+        Flow velocity of the change (bisected to ``tol``).
+    kind : str
+        ``"divergence"`` (a real eigenvalue crosses zero) or ``"flutter"``
+        (a complex pair crosses the imaginary axis) or ``"restabilisation"``.
+    n_unstable : int
+        Number of eigenvalues with Re s > 0 just above ``u``.
+    """
+
+    u: float
+    kind: str
+    n_unstable: int
+
+
+def instability_thresholds(model: Model, u_max: float, n_grid: int = 400, tol: float = 1e-10) -> list:
+    """Flow velocities at which the linear stability of ``model`` changes, 0 < u < u_max.
+
+    The number of eigenvalues with positive real part is scanned on a grid and
+    each change is bisected; the crossing eigenvalue classifies the event.
+    """
+    def n_unstable(u):
+        s = eigenvalues(model.replace(u=float(u)))
+        return int(np.sum(s.real > 0)), s
+
+    grid = np.linspace(0.0, u_max, n_grid)
+    counts = [n_unstable(u)[0] for u in grid]
+    out = []
+    for i in range(1, n_grid):
+        if counts[i] == counts[i - 1]:
+            continue
+        lo, hi = grid[i - 1], grid[i]
+        c_lo = counts[i - 1]
+        while hi - lo > tol:
+            mid = 0.5 * (lo + hi)
+            if n_unstable(mid)[0] == c_lo:
+                lo = mid
+            else:
+                hi = mid
+        c_hi, s = n_unstable(hi)
+        crossing = s[np.argmin(np.abs(s.real))]
+        if c_hi < c_lo:
+            kind = "restabilisation"
+        else:
+            kind = "divergence" if abs(crossing.imag) < 1e-6 else "flutter"
+        out.append(Threshold(u=float(0.5 * (lo + hi)), kind=kind, n_unstable=c_hi))
+    return out

@@ -438,7 +438,7 @@ def primary(model: Model, mode: int = 1, convention: str = "paper") -> PrimaryRe
     _check_convention(convention)
     model.require_subcritical()
     phi = model.force_shape[mode - 1] / model.params.eps
-    if abs(phi) < 1e-9:
+    if phi == 0.0:
         raise ValueError(
             f"mode {mode} is not excited: xi0={model.params.xi0:g} is a node of phi_{mode} "
             f"(phi_{mode}(xi0) = 0), so its primary resonance is trivial; move xi0 off the node"

@@ -1,0 +1,8 @@
+format: jb-book
+root: book/intro
+chapters:
+  - file: book/governing
+  - file: book/galerkin
+  - file: book/linear
+  - file: book/primary
+  - file: book/bibliography
