@@ -39,7 +39,7 @@ import numpy as np
 from .fractional import modal_fractional_terms
 from .galerkin import Model
 
-__all__ = ["CONVENTIONS", "Branches", "ResponseCurve", "PrimaryResonance", "primary"]
+__all__ = ["CONVENTIONS", "Branches", "ResponseCurve", "SteadyDuffing", "PrimaryResonance", "primary"]
 
 CONVENTIONS = ("paper", "derived")
 
@@ -162,47 +162,30 @@ class ResponseCurve:
 
 
 @dataclass(frozen=True)
-class PrimaryResonance:
-    """Steady primary resonance of one mode, Ω = ω_n + σ (Eqs. (44)–(47)).
+class SteadyDuffing:
+    r"""Steady states of the forced, fractionally damped Duffing slow flow.
 
-    Build it with :func:`primary`.  F is the paper's force amplitude F̄.
+    The common core of the primary (Eqs. (44)–(47)) and superharmonic
+    (Eqs. (55)–(58)) resonances: steady states of
+
+    .. math:: \omega a' = -\mu a + f_e\sin\gamma,\qquad
+              \omega a\gamma' = (\omega\sigma-\kappa)a - k a^3 + f_e\cos\gamma ,
+
+    with :math:`f_e` = ``f_unit`` × F.
 
     Attributes
     ----------
-    model : Model
-    mode : int
-    convention : {"paper", "derived"}
     omega, k, kappa, mu : float
-        ω_n, 3c_n2/8, the stiffness and damping parts of c_n3 (iω_n)^α / 2.
+        ω_n, the cubic coefficient 3c_n2/8, the stiffness shift and the damping.
     f_unit : float
-        Effective force f_e per unit F̄ (ε φ_n(ξ0) for "paper", half of it for "derived").
+        Effective force per unit of the amplitude argument ``F``.
     """
 
-    model: Model
-    mode: int
-    convention: str
-    omega: float = field(init=False)
-    k: float = field(init=False)
-    kappa: float = field(init=False)
-    mu: float = field(init=False)
-    f_unit: float = field(init=False)
-
-    def __post_init__(self):
-        j = self.mode - 1
-        m = self.model
-        a = m.params.alpha
-        w = float(m.omega[j])
-        c3 = float(m.c3[j])
-        half = 1.0 if self.convention == "paper" else 0.5
-        kappa, mu = modal_fractional_terms(c3, w, a)
-        for name, v in dict(
-            omega=w,
-            k=3.0 * float(m.cubic[j, j]) / 8.0,
-            kappa=kappa,
-            mu=mu,
-            f_unit=half * float(m.force_shape[j]),
-        ).items():
-            object.__setattr__(self, name, v)
+    omega: float
+    k: float
+    kappa: float
+    mu: float
+    f_unit: float
 
     # ------------------------------------------------------------------ core formulas
     def _p0(self, sigma):
@@ -384,6 +367,29 @@ class PrimaryResonance:
         return ResponseCurve(x=Fa, a=a, stable=self._stable(a * a, sigma),
                              folds_x=Ff[inside], folds_a=af[inside], name="F")
 
+
+
+@dataclass(frozen=True)
+class PrimaryResonance(SteadyDuffing):
+    """Steady primary resonance of one mode, Ω = ω_n + σ (Eqs. (44)–(47)).
+
+    Build it with :func:`primary`.  ``F`` is the paper's force amplitude F̄.
+
+    Attributes
+    ----------
+    model : Model
+    mode : int
+    convention : {"paper", "derived"}
+    omega, k, kappa, mu : float
+        ω_n, 3c_n2/8, and the stiffness and damping parts of c_n3 (iω_n)^α / 2.
+    f_unit : float
+        Effective force f_e per unit F̄ (ε φ_n(ξ0) for "paper", half of it for "derived").
+    """
+
+    model: Model = None
+    mode: int = 1
+    convention: str = "paper"
+
     def response_vs(self, name, values, sigma, F) -> Branches:
         """Steady amplitudes at fixed (σ, F̄) versus any ``Params`` field (Figs. 6, 7).
 
@@ -443,4 +449,10 @@ def primary(model: Model, mode: int = 1, convention: str = "paper") -> PrimaryRe
             f"mode {mode} is not excited: xi0={model.params.xi0:g} is a node of phi_{mode} "
             f"(phi_{mode}(xi0) = 0), so its primary resonance is trivial; move xi0 off the node"
         )
-    return PrimaryResonance(model=model, mode=mode, convention=convention)
+    j = mode - 1
+    w = float(model.omega[j])
+    kappa, mu = modal_fractional_terms(float(model.c3[j]), w, model.params.alpha)
+    half = 1.0 if convention == "paper" else 0.5
+    return PrimaryResonance(omega=w, k=3.0 * float(model.cubic[j, j]) / 8.0, kappa=kappa, mu=mu,
+                            f_unit=half * float(model.force_shape[j]),
+                            model=model, mode=mode, convention=convention)
