@@ -18,3 +18,8 @@ __all__ = [
     "linear", "fractional",
 ]
 __version__ = "0.1.0"
+from .secondary import (superharmonic, subharmonic, SuperharmonicResonance, SubharmonicResonance,
+                        Lambda_from_force, force_from_Lambda)
+
+__all__ += ["superharmonic", "subharmonic", "SuperharmonicResonance", "SubharmonicResonance",
+            "Lambda_from_force", "force_from_Lambda"]

@@ -1,0 +1,172 @@
+"""Superharmonic and subharmonic resonances: limits, existence bounds, stability, time integration."""
+import numpy as np
+import pytest
+
+from fracpipe import (Model, Params, Lambda_from_force, force_from_Lambda, primary, subharmonic,
+                      superharmonic)
+from fracpipe.simulate import steady_response
+
+M3 = Model(Params(u=3.0, alpha=0.5))
+
+
+# ---------------------------------------------------------------- superharmonic
+def test_superharmonic_Lambda_to_zero():
+    # a / Lambda^3 -> c2 / |omega sigma - kappa + i mu| (the linear response to c2 Lambda^3), error O(Lambda^2)
+    pr = primary(M3)  # same kappa, mu
+    limit = M3.c2[0] / np.hypot(pr.omega * 0.1 - pr.kappa, pr.mu)
+    errs = []
+    for L in (1e-2, 1e-1):
+        (a,) = superharmonic(M3, 1, L).amplitudes(0.1)
+        errs.append(abs(a / L**3 / limit - 1))
+    assert errs[0] < 1e-3 and errs[1] > errs[0]
+    assert errs[1] / errs[0] == pytest.approx(100, rel=0.05)  # quadratic in Lambda
+    assert superharmonic(M3, 1, 0.0).amplitudes(0.1).tolist() == [0.0]
+
+
+def test_superharmonic_matches_printed_eq57():
+    sh = superharmonic(M3, 1, 1.0, "paper")
+    w, c2, c3, al = sh.omega, M3.c2[0], M3.c3[0], 0.5
+    for sigma in (0.0, 0.2, 0.35):
+        for a in sh.amplitudes(sigma):
+            lhs = ((3 * c2 / w - sigma) * a + 3 * c2 * a**3 / (8 * w)
+                   + c3 * a * w ** (al - 1) / 2 * np.cos(al * np.pi / 2)) ** 2 \
+                + (c3 * a * w ** (al - 1) / 2 * np.sin(al * np.pi / 2)) ** 2
+            assert lhs == pytest.approx((c2 / w) ** 2, rel=1e-9)
+    np.testing.assert_allclose(superharmonic(M3, 1, 1.0, "derived").amplitudes(0.2), sh.amplitudes(0.2))
+
+
+def test_superharmonic_folds_and_stability():
+    sh = superharmonic(Model(Params(u=3.0, alpha=0.3, eta_bar=0.3)), 1, 1.2)
+    fs, fa = sh.frequency_folds()
+    assert fs.size == 2
+    s = np.linspace(fs[0] - 0.05, fs[1] + 0.05, 20001)
+    b = sh.branches(s)
+    edges = s[np.flatnonzero(np.diff(b.count) != 0)]
+    np.testing.assert_allclose(edges, fs, atol=2 * (s[1] - s[0]))
+    mid = 0.5 * (fs[0] + fs[1])
+    a = sh.amplitudes(mid)
+    st = [np.max(sh.eigenvalues(x, mid).real) < 0 for x in a]
+    assert st == [True, False, True]
+
+
+def test_Lambda_force_link_both_ways():
+    m = Model(Params(u=2.0))
+    W = 2.1
+    for conv in ("paper", "derived"):
+        F = force_from_Lambda(m, 0.8, W, 1, conv)
+        assert abs(Lambda_from_force(m, F, W, 1, conv)) == pytest.approx(0.8, rel=1e-10)
+    # printed Eq. (53) has the opposite sign of the undamped particular solution f/(2(w^2 - W^2))
+    Fp = force_from_Lambda(m, 0.8, W, 1, "paper")
+    Fd = force_from_Lambda(m, 0.8, W, 1, "derived")
+    assert np.sign(Fp) == -np.sign(Fd)
+    # derived reduces to |f| / (2 |w^2 - W^2|) without damping and cubic term
+    m0 = Model(Params(u=2.0, eta_bar=0.0, chi=0.0))
+    L = Lambda_from_force(m0, 100.0, W, 1, "derived")
+    assert L == pytest.approx(0.5 * m0.force_shape[0] * 100 / abs(m0.c1[0] - W**2), rel=1e-10)
+
+
+# ---------------------------------------------------------------- subharmonic
+@pytest.mark.parametrize("conv", ["paper", "derived"])
+@pytest.mark.parametrize("alpha, u, L", [(0.5, 3.0, 1.0), (0.3, 2.0, 0.7), (1.0, 3.0, 1.5)])
+def test_subharmonic_existence_bound_matches_root_counting(conv, alpha, u, L):
+    sb = subharmonic(Model(Params(alpha=alpha, u=u)), 1, L, conv)
+    s_min, s_max = sb.existence_sigma()
+    assert s_max == np.inf
+    s = np.linspace(s_min - 2, s_min + 6, 80001)
+    b = sb.branches(s)
+    has = np.isfinite(b.a[:, 1])
+    assert s[np.argmax(has)] == pytest.approx(s_min, abs=2 * (s[1] - s[0]))
+    assert has[s > s_min + 1e-3].all() and not has[s < s_min - 1e-3].any()
+
+
+@pytest.mark.parametrize("conv", ["paper", "derived"])
+def test_subharmonic_existence_in_Lambda_matches_root_counting(conv):
+    sb = subharmonic(Model(Params(u=3.0, eta_bar=2.0)), 1, 1.0, conv)
+    ivals = sb.existence_Lambda(4.0)
+    L = np.linspace(0.0, 6.0, 60001)
+    b = sb.response_vs_Lambda(L, 4.0)
+    has = np.isfinite(b.a[:, 1])
+    inside = np.zeros_like(has)
+    for lo, hi in ivals:
+        inside |= (L > lo) & (L < hi)
+    near = np.zeros_like(has)
+    for lo, hi in ivals:
+        near |= (np.abs(L - lo) < 2e-4) | (np.abs(L - hi) < 2e-4)
+    assert np.array_equal(has[~near], inside[~near])
+    if conv == "derived":
+        assert len(ivals) == 1 and np.isfinite(ivals[0][1])  # bounded in Lambda
+    else:
+        assert ivals[-1][1] == np.inf  # printed Eq. (62): unbounded in Lambda
+
+
+def test_subharmonic_stability():
+    sb = subharmonic(M3, 1, 1.0, "derived")
+    s_min = sb.existence_sigma()[0]
+    for sigma in (s_min - 1.0, s_min - 0.01):
+        assert sb.amplitudes(sigma).tolist() == [0.0]
+        assert sb.stability(sigma).tolist() == [True]
+    for sigma in (s_min + 0.01, s_min + 1.0, s_min + 3.0):
+        assert len(sb.amplitudes(sigma)) == 3
+        # trivial stable on both sides of the bound; lower branch a saddle, upper stable
+        assert sb.stability(sigma).tolist() == [True, False, True]
+        b = sb.branches(np.array([sigma]))
+        assert b.stable[0].tolist() == [True, False, True]
+    ev = sb.eigenvalues(0.0, s_min)
+    assert np.all(ev.real < 0)
+
+
+def test_subharmonic_derived_has_c2_on_the_right():
+    sb = subharmonic(M3, 1, 1.0, "derived")
+    w, c2 = sb.omega, sb.c2
+    sigma = sb.existence_sigma()[0] + 1.0
+    for a in sb.amplitudes(sigma)[1:]:
+        lhs = (sigma - 9 * c2 / w - 9 * c2 * a**2 / (8 * w) - 3 * sb.kappa / w) ** 2 + (3 * sb.mu / w) ** 2
+        assert lhs == pytest.approx((9 * c2 * a / (4 * w)) ** 2, rel=1e-9)
+
+
+def test_invalid_secondary_inputs():
+    with pytest.raises(ValueError, match=r"Lambda=-1 is outside the valid range \[0, inf\)"):
+        superharmonic(M3, 1, -1.0)
+    with pytest.raises(ValueError, match="Lambda=-0.5 is outside"):
+        subharmonic(M3, 1, -0.5)
+    with pytest.raises(ValueError, match="u_cr1 = 3.29"):
+        subharmonic(Model(Params(u=3.4)), 1, 1.0)
+    with pytest.raises(ValueError, match="mode 2 is not excited"):
+        superharmonic(Model(Params(xi0=0.5)), 2, 1.0)
+    with pytest.raises(ValueError, match="Lambda must be finite"):
+        superharmonic(M3, 1, np.nan)
+    with pytest.raises(ValueError, match="convention"):
+        subharmonic(M3, 1, 1.0, "typo")
+
+
+# ---------------------------------------------------------------- time integration
+@pytest.mark.parametrize("L, dsig", [(0.5, 0.0), (0.5, -0.1)])
+def test_superharmonic_derived_against_time_integration(L, dsig):
+    m1 = Model(Params(u=3.0, alpha=0.5), n_modes=1)
+    sh = superharmonic(m1, 1, L, "derived")
+    sigma = sh.peak()[0] + dsig
+    ss = steady_response(m1, float(sh.force(sigma)), float(sh.Omega(sigma)), settle_periods=60,
+                         measure_periods=6, steps_per_period=384, order=3.0)
+    (a,) = sh.amplitudes(sigma)
+    assert ss.amplitude[0, 0] == pytest.approx(a, rel=0.05)
+
+
+@pytest.mark.parametrize("dsig", [0.1, 0.6])
+def test_subharmonic_derived_against_time_integration(dsig):
+    m1 = Model(Params(u=3.0, alpha=0.5), n_modes=1)
+    sb = subharmonic(m1, 1, 1.0, "derived")
+    sigma = sb.existence_sigma()[0] + dsig
+    a = sb.amplitudes(sigma)[-1]
+    g = sb.phase(a, sigma)
+    W = float(sb.Omega(sigma))
+    y0, v0 = a * np.cos(-g / 3) + 2 * sb.Lambda, a * (W / 3) * np.sin(g / 3)
+    ss = steady_response(m1, float(sb.force(sigma)), W, settle_periods=240, measure_periods=30,
+                         steps_per_period=96, order=1 / 3, y0=[y0], v0=[v0])
+    assert ss.amplitude[0, 0] == pytest.approx(a, rel=0.05)
+    # the printed Eq. (62) is far off at the same point
+    a_paper = subharmonic(m1, 1, 1.0, "paper").amplitudes(sigma)[-1]
+    assert abs(a_paper / ss.amplitude[0, 0] - 1) > 0.3
+    # and from rest the trivial solution is reached
+    ss0 = steady_response(m1, float(sb.force(sigma)), W, settle_periods=240, measure_periods=30,
+                          steps_per_period=96, order=1 / 3)
+    assert ss0.amplitude[0, 0] < 1e-2 * a
