@@ -5,4 +5,6 @@ chapters:
   - file: book/galerkin
   - file: book/linear
   - file: book/primary
+  - file: book/superharmonic
+  - file: book/subharmonic
   - file: book/bibliography
