@@ -7,4 +7,5 @@ chapters:
   - file: book/primary
   - file: book/superharmonic
   - file: book/subharmonic
+  - file: book/errata
   - file: book/bibliography
