@@ -6,8 +6,8 @@ matplotlib's global state.
 """
 from __future__ import annotations
 
-import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.figure import Figure
 
 __all__ = ["COLORS", "figure", "finish", "plot_curve", "plot_branches", "mark_folds", "jump_arrow"]
 
@@ -17,10 +17,16 @@ LINEWIDTH = 1.6
 
 
 def figure(ncols=1, nrows=1, width=None, height=None):
-    """A new figure with the book's size; returns (fig, axes)."""
+    """A new figure with the book's size; returns (fig, axes).
+
+    The figure is a plain ``matplotlib.figure.Figure``, not registered with pyplot:
+    nothing global is created, notebooks display it only where it is glued, and it
+    is freed when no longer referenced.
+    """
     w = (width or FIGSIZE[0]) * (1 if ncols == 1 else 0.8 * ncols)
     h = (height or FIGSIZE[1]) * (1 if nrows == 1 else 0.8 * nrows)
-    fig, ax = plt.subplots(nrows, ncols, figsize=(w, h), layout="constrained")
+    fig = Figure(figsize=(w, h), layout="constrained")
+    ax = fig.subplots(nrows, ncols)
     return fig, ax
 
 
