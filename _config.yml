@@ -3,7 +3,7 @@ author: fracpipe developers
 copyright: "2026"
 logo: ""
 only_build_toc_files: true
-exclude_patterns: [_build, .venv, venv, "**/.venv", "**/venv", tests, benchmarks, .ci, "**.ipynb_checkpoints", "*.egg-info", README.md]
+exclude_patterns: [_build, book/_ext, .mathjax, .venv, venv, "**/.venv", "**/venv", tests, benchmarks, .ci, "**.ipynb_checkpoints", "*.egg-info", README.md]
 
 execute:
   execute_notebooks: force
@@ -32,12 +32,26 @@ latex:
     targetname: fracpipe.tex
 
 sphinx:
+  local_extensions:
+    papereq: book/_ext
+    localmathjax: book/_ext
+  extra_extensions:
+    - sphinx.ext.autodoc
+    - sphinx.ext.napoleon
   config:
     nb_execution_raise_on_error: true
     nb_kernel_rgx_aliases: {".*": python3}
     nb_merge_streams: true
     numfig: true
-    math_numfig: true
+    math_numfig: false
+    papereq_prefixes:
+      book/governing: "G"
+      book/galerkin: "R"
+      book/linear: "L"
+      book/primary: "P"
+      book/superharmonic: "S"
+      book/subharmonic: "H"
+      book/errata: "E"
     math_eqref_format: "Eq. ({number})"
     numfig_format:
       figure: "Fig. %s"

@@ -8,6 +8,7 @@ all draw their figures from here, so each figure is defined once.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 
@@ -515,6 +516,11 @@ FIGURES = {
 }
 
 
+@lru_cache(maxsize=64)
+def _cached(n, convention):
+    return FIGURES[n][0](convention)
+
+
 def paper_figure(n: int, convention: str = "both") -> FigureResult:
     """Compute paper figure ``n`` (2 … 26).
 
@@ -526,6 +532,9 @@ def paper_figure(n: int, convention: str = "both") -> FigureResult:
         Which convention(s) to draw where they differ (Figs. 2, 3 and the
         superharmonic figures are the same in both).
 
+    Results are cached per (n, convention): do not modify the returned figure
+    in place if you call again.
+
     Raises
     ------
     ValueError
@@ -534,4 +543,4 @@ def paper_figure(n: int, convention: str = "both") -> FigureResult:
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n not in FIGURES:
         raise ValueError(f"figure number {n!r} is outside the valid range: an integer in [2, 26]")
     _convs(convention)
-    return FIGURES[int(n)][0](convention)
+    return _cached(int(n), convention)

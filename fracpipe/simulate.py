@@ -152,7 +152,7 @@ class SteadyState:
     Attributes
     ----------
     amplitude : ndarray, shape (B, N)
-        |c| of the measured harmonic (``order``·Ω) of each mode.
+        Modulus of the measured harmonic (``order``·Ω) of each mode.
     phase : ndarray, shape (B, N)
     drift : ndarray, shape (B, N)
         Relative change of the amplitude between the last two measurement

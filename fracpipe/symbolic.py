@@ -192,7 +192,7 @@ class MMSResult:
     slow_flow : tuple of sympy.Expr
         (a', γ') of the autonomous polar slow flow.
     steady : sympy.Expr
-        The steady-state equation with γ eliminated, written as |P|² − |c|² = 0
+        The steady-state equation with γ eliminated, written as :math:`|P|^2 - |c|^2 = 0`
         (Eqs. (46), (57), (62) in derived form).
     jacobian : sympy.Matrix
         ∂(a', γ')/∂(a, γ).

@@ -1,0 +1,162 @@
+"""The paper's ten conclusions (§4), each checked on the computed figures.
+
+Every check returns a :class:`Conclusion` with the verdict ("PASS"/"FAIL") and the
+measured numbers, in each convention.  The chapters print them, and the
+"Conclusions" page tabulates them: one definition, used everywhere.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .figures import ALPHAS, ETAS, LAM_SUB, SIG_SUB, US_SEC, fmt, paper_figure
+
+__all__ = ["Conclusion", "primary_conclusions", "superharmonic_conclusions", "subharmonic_conclusions",
+           "all_conclusions"]
+
+
+@dataclass(frozen=True)
+class Conclusion:
+    """One conclusion of the paper and its computed verdict.
+
+    Attributes
+    ----------
+    key : str
+        e.g. ``"primary (ii)"``.
+    figure : int
+        The figure the paper cites for it.
+    statement : str
+        The paper's claim, shortened.
+    convention : str
+    ok : bool
+    numbers : str
+        The measured numbers behind the verdict.
+    """
+
+    key: str
+    figure: int
+    statement: str
+    convention: str
+    ok: bool
+    numbers: str
+
+    @property
+    def verdict(self) -> str:
+        return "PASS" if self.ok else "FAIL"
+
+    def line(self) -> str:
+        return f"conclusion {self.key} [{self.convention}]: {self.verdict} -- {self.numbers}"
+
+
+def _minrow(b):
+    return np.nanmin(b.a, axis=1)
+
+
+def primary_conclusions(convention: str = "paper") -> list:
+    """Conclusions (i)–(iv) on primary resonance (Figs. 4, 5, 6, 9, 10)."""
+    r4, r5, r6, r9 = (paper_figure(n) for n in (4, 5, 6, 9))
+    r10 = paper_figure(10, convention)
+    out = []
+    pa = [r4.data["peaks"][convention, al][1] for al in ALPHAS]
+    pe = [r9.data["peaks"][convention, e][1] for e in ETAS]
+    out.append(Conclusion("primary (i)", 4, "decreasing alpha and the retardation time raises the peak",
+                          convention, bool(np.all(np.diff(pa) < 0) and np.all(np.diff(pe) < 0)),
+                          f"peak a for alpha={ALPHAS}: {fmt(pa)}; for eta_bar={ETAS}: {fmt(pe)}"))
+    pk5 = r5.data["peaks"]
+    ratio = pk5[1, convention][1] / pk5[2, convention][1]
+    out.append(Conclusion("primary (ii)", 5, "near omega_1 the response is much larger than near omega_2",
+                          convention, bool(ratio > 5), f"peak(mode 1)/peak(mode 2) = {ratio:.4g} at xi0 = 0.25"))
+    cur = {al: _minrow(r6.data["curves"][convention, al]) for al in ALPHAS}
+    dec = {al: bool(np.all(np.diff(c) < 0)) for al, c in cur.items()}
+    rel = {al: 1 - c[-1] / c[0] for al, c in cur.items()}
+    absd = {al: c[0] - c[-1] for al, c in cur.items()}
+    out.append(Conclusion("primary (iii)", 6, "the response falls with beta, faster for the viscoelastic model",
+                          convention, all(dec.values()) and rel[1.0] > max(rel[a] for a in ALPHAS if a < 1),
+                          "monotone decrease: " + ", ".join(f"alpha={a}: {dec[a]}" for a in ALPHAS)
+                          + "; relative drop over 0.05<=beta<=0.95: " + ", ".join(f"{a}: {rel[a]:.3f}" for a in ALPHAS)
+                          + "; absolute drop: " + ", ".join(f"{a}: {absd[a]:.4f}" for a in ALPHAS)))
+    us = np.array(r10.data["u"])
+    pk = np.array([r10.data["peaks"][u][1] for u in r10.data["u"]])
+    slope = np.diff(pk) / np.diff(us)
+    out.append(Conclusion("primary (iv)", 10, "the peak grows with u, faster near u_cr",
+                          convention, bool(np.all(np.diff(pk) > 0) and np.all(np.diff(slope) > 0)),
+                          f"peak a for u={tuple(float(x) for x in us)}: {fmt(pk)}; slopes between them: {fmt(slope)}"))
+    return out
+
+
+def superharmonic_conclusions(convention: str = "paper") -> list:
+    """Conclusions (i)–(iii) on superharmonic resonance (Figs. 11, 12, 14, 16).
+
+    As functions of Λ both conventions give the same curves, so the verdicts are
+    the same in both.
+    """
+    r11, r12, r14, r16 = (paper_figure(n) for n in (11, 12, 14, 16))
+    pa = [r11.data["peaks"][al][1] for al in ALPHAS]
+    sa = [r11.data["peaks"][al][0] for al in ALPHAS]
+    pe = [r16.data["peaks"][e][1] for e in ETAS]
+    se = [r16.data["peaks"][e][0] for e in ETAS]
+    ok_alpha = bool(np.all(np.diff(pa) < 0) and np.all(np.diff(sa) < 0))
+    ok_eta_peak = bool(np.all(np.diff(pe) < 0))
+    ok_eta_shift = bool(np.all(np.diff(se) < 0))
+    out = [Conclusion("superharmonic (i)", 11, "decreasing alpha and the retardation time raises the peak and shifts it right",
+                      convention, ok_alpha and ok_eta_peak and ok_eta_shift,
+                      f"decreasing alpha {ALPHAS[::-1]}: peak a {fmt(pa[::-1])}, peak sigma {fmt(sa[::-1])} "
+                      f"(higher, to the right: {ok_alpha}); decreasing eta_bar {ETAS[::-1]}: peak a {fmt(pe[::-1])} "
+                      f"(higher: {ok_eta_peak}), peak sigma {fmt(se[::-1])} (to the right: {ok_eta_shift})")]
+    ratio = r12.data["ratio"]
+    out.append(Conclusion("superharmonic (ii)", 12, "near omega_2/3 the response is much larger than near omega_1/3",
+                          convention, bool(ratio > 1),
+                          f"peak(mode 2)/peak(mode 1) = {ratio:.4f} with Lambda_2 = 1, Lambda_1 = sqrt(2)/2"))
+    cur = r14.data["curves"]
+    inc = {al: bool(np.all(np.diff(cur[al]) > 0)) for al in ALPHAS}
+    gain = {al: cur[al][-1] / cur[al][0] for al in ALPHAS}
+    out.append(Conclusion("superharmonic (iii)", 14, "the response grows with beta, faster for the fractional model",
+                          convention, all(inc.values()) and gain[1.0] < min(gain[a] for a in ALPHAS if a < 1),
+                          "increasing with beta: " + ", ".join(f"{a}: {inc[a]}" for a in ALPHAS)
+                          + "; growth a(0.95)/a(0.05): " + ", ".join(f"{a}: {gain[a]:.3f}" for a in ALPHAS)))
+    return out
+
+
+def subharmonic_conclusions(convention: str = "derived") -> list:
+    """Conclusions (i)–(iii) on subharmonic resonance (Figs. 19, 24, 25, 26).
+
+    The existence region is σ ≥ σ_min, so a larger region means a smaller σ_min.
+    (ii) "does not change remarkably": the region's extent inside the plotted window
+    −2.5 ≤ σ ≤ 5 changes by less than 10 % over the plotted u.  (iii): the Λ-extent
+    inside 0 ≤ Λ ≤ 5 at σ = 4 and both amplitudes at Λ = 1 decrease with u.
+    """
+    r19, r24, r25, r26 = (paper_figure(n) for n in (19, 24, 25, 26))
+    sa = [r19.data["smin"][convention, al] for al in ALPHAS]
+    se = [r24.data["smin"][convention, e] for e in ETAS]
+    ok = bool(np.all(np.diff(sa) > 0) and np.all(np.diff(se) > 0))
+    out = [Conclusion("subharmonic (i)", 19, "decreasing alpha and the retardation time enlarges the existence region",
+                      convention, ok, f"sigma_min for alpha={ALPHAS}: {fmt(sa)}; for eta_bar={ETAS}: {fmt(se)}")]
+    ext = np.array([max(0.0, SIG_SUB[-1] - max(r25.data["smin"][convention, u], SIG_SUB[0])) for u in US_SEC])
+    change = (ext.max() - ext.min()) / ext.max()
+    out.append(Conclusion("subharmonic (ii)", 25, "the existence region hardly changes with u",
+                          convention, bool(change < 0.10),
+                          f"sigma_min for u={US_SEC}: {fmt([r25.data['smin'][convention, u] for u in US_SEC])}; "
+                          f"extent in the window {fmt(ext)}; relative change {change:.3f} (criterion < 0.10)"))
+
+    def lam_extent(iv):
+        return sum(max(0.0, min(hi, LAM_SUB[-1]) - max(lo, 0.0)) for lo, hi in iv)
+
+    ext = np.array([lam_extent(r26.data["ivals"][convention, u]) for u in US_SEC])
+    amps = [r26.data["amps"][convention, u] for u in US_SEC]
+    up = np.array([a[-1] if a.size > 1 else np.nan for a in amps])
+    lo = np.array([a[1] if a.size > 1 else np.nan for a in amps])
+    ok = bool(np.all(np.diff(ext) < 0) and np.all(np.diff(up) < 0) and np.all(np.diff(lo) < 0))
+    out.append(Conclusion("subharmonic (iii)", 26, "with increasing u the region and the amplitudes decrease",
+                          convention, ok, f"Lambda-extent in [0, 5] for u={US_SEC}: {fmt(ext)}; upper a(Lambda=1) "
+                          f"{fmt(up)}; lower a(Lambda=1) {fmt(lo)}"))
+    return out
+
+
+def all_conclusions() -> list:
+    """All ten conclusions in both conventions: a list of (paper, derived) pairs."""
+    pairs = []
+    for fn in (primary_conclusions, superharmonic_conclusions, subharmonic_conclusions):
+        for p, d in zip(fn("paper"), fn("derived")):
+            pairs.append((p, d))
+    return pairs
