@@ -12,6 +12,7 @@ parts:
   - caption: Beyond the paper
     chapters:
       - file: book/errata
+      - file: book/verification
       - file: book/conclusions
       - file: book/gallery
   - caption: Using fracpipe

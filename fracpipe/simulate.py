@@ -28,7 +28,7 @@ import numpy as np
 
 from .galerkin import Model
 
-__all__ = ["gl_weights", "Solution", "integrate", "harmonic", "SteadyState", "steady_response"]
+__all__ = ["gl_weights", "Solution", "integrate", "integrate_cq", "harmonic", "SteadyState", "steady_response", "sweep"]
 
 
 def gl_weights(alpha, n):
@@ -169,7 +169,7 @@ class SteadyState:
 
 
 def steady_response(model: Model, F, Omega, *, settle_periods=300, measure_periods=20,
-                    steps_per_period=128, order=1.0, y0=None, v0=None) -> SteadyState:
+                    steps_per_period=128, order=1.0, y0=None, v0=None, method="gl") -> SteadyState:
     """Integrate to steady state and measure the ``order``·Ω harmonic.
 
     The step is Ω-periodic (``steps_per_period`` per forcing period) so each
@@ -179,6 +179,9 @@ def steady_response(model: Model, F, Omega, *, settle_periods=300, measure_perio
     Memory transients of the Caputo derivative decay algebraically (like
     τ^{−α} times the history mismatch), not exponentially, so ``drift`` should
     be inspected rather than trusted to vanish after a few damping times.
+
+    ``method``: ``"gl"`` (the O(N²) reference, :func:`integrate`) or ``"cq"`` (the
+    fast second-order integrator, :func:`integrate_cq`).
     """
     Omega = float(Omega)
     if not Omega > 0:
@@ -186,7 +189,10 @@ def steady_response(model: Model, F, Omega, *, settle_periods=300, measure_perio
     T = 2 * np.pi / Omega
     h = T / steps_per_period
     total = settle_periods + 2 * measure_periods
-    sol = integrate(model, total * T, h, F=F, Omega=Omega, y0=y0, v0=v0)
+    if method not in ("gl", "cq"):
+        raise ValueError(f"method={method!r} is not valid: 'gl' or 'cq'")
+    run = integrate if method == "gl" else integrate_cq
+    sol = run(model, total * T, h, F=F, Omega=Omega, y0=y0, v0=v0)
     m = measure_periods * steps_per_period
     last = slice(-m - 1, -1)
     prev = slice(-2 * m - 1, -m - 1)
@@ -196,3 +202,105 @@ def steady_response(model: Model, F, Omega, *, settle_periods=300, measure_perio
     with np.errstate(divide="ignore", invalid="ignore"):
         drift = np.abs(amp - np.abs(c_prev)) / amp
     return SteadyState(amplitude=amp, phase=np.angle(c_last), drift=drift, y=sol.y[-1], v=sol.v)
+
+
+def integrate_cq(model: Model, t_end, dt, *, F=0.0, Omega=0.0, y0=None, v0=None, b0=256, tol=1e-12,
+                 exponents=None) -> Solution:
+    r"""Fast second-order integration of the N-mode Galerkin system (same problem as :func:`integrate`).
+
+    * ψ̈, ψ̇: the trapezoidal rule (Newmark average acceleration: no numerical damping
+      of the oscillation), implicit, solved by Newton's method at each step;
+    * D^α: BDF2 convolution quadrature with starting weights for the non-smooth
+      terms t^γ, γ ∈ {1, 2 − α, …} < 2 of ψ − ψ(0) (:mod:`fracpipe.cq`);
+    * the memory: lags below ``b0`` summed directly in compiled code, longer lags
+      added blockwise by FFT convolution, O(N log² N) in total.
+
+    The first call compiles the stepping kernel (numba, cached on disk).
+
+    Parameters
+    ----------
+    model, t_end, dt, F, Omega, y0, v0
+        As for :func:`integrate`; F and Omega broadcast to a batch.
+    b0 : int
+        Block size of the direct near-memory (a power of two).
+    tol : float
+        Newton tolerance (relative to max(1, |ψ|)).
+    exponents : array_like, optional
+        Starting-weight exponents (default :func:`fracpipe.cq.starting_exponents`).
+
+    Returns
+    -------
+    Solution
+    """
+    from . import cq
+
+    if not (np.isfinite(t_end) and np.isfinite(dt) and dt > 0 and t_end > 0):
+        raise ValueError(f"t_end={t_end!r} and dt={dt!r} must be finite and positive")
+    if b0 < 2 or b0 & (b0 - 1):
+        raise ValueError(f"b0={b0} must be a power of two >= 2")
+    F, Omega = np.broadcast_arrays(np.atleast_1d(np.asarray(F, float)), np.atleast_1d(np.asarray(Omega, float)))
+    F, Omega = np.ascontiguousarray(F), np.ascontiguousarray(Omega)
+    B, N = F.size, model.n_modes
+    h = float(dt)
+    n = int(round(t_end / h))
+    alpha = model.params.alpha
+    y0 = np.broadcast_to(np.zeros(N) if y0 is None else np.asarray(y0, float), (B, N)).copy()
+    v0 = np.broadcast_to(np.zeros(N) if v0 is None else np.asarray(v0, float), (B, N)).copy()
+    w = cq.bdf2_weights(alpha, n + 1)
+    g = cq.starting_exponents(alpha, kind="oscillator") if exponents is None else np.asarray(exponents, float)
+    s = len(g)
+    Wst = np.ascontiguousarray(cq.starting_weights(alpha, n + 1, g, w)) if s else np.zeros((n + 1, 0))
+    C1 = np.ascontiguousarray(model.c1, dtype=float)
+    C3 = np.ascontiguousarray(model.c3, dtype=float)
+    K = np.ascontiguousarray(model.cubic, dtype=float)
+    G = np.ascontiguousarray(model.gyro, dtype=float)
+    fsh = np.ascontiguousarray(model.force_shape, dtype=float)
+    a0 = F[:, None] * fsh - v0 @ G.T - C1 * y0 - model.cubic_force(y0)
+    Y = np.empty((n + 1, B, N))
+    Y[0] = y0
+    Y[1:s + 1] = y0
+    hist = np.zeros((n + 1, B, N))
+    step = cq._kernel("osc")
+    ha = h ** (-alpha)
+    V, A = v0.copy(), a0.copy()
+    # starting block: the first s values enter every step through the starting weights;
+    # iterate the first s steps to a fixed point
+    for _ in range(4 if s else 1):
+        V, A = v0.copy(), a0.copy()
+        step(1, min(s, n) + 1, h, ha, w, b0, hist, Y, V, A, y0, Wst, s, C1, C3, K, G, fsh, F, Omega, tol)
+    U = np.zeros_like(Y)  # psi - psi0, the input of the far memory
+    U[: min(s, n) + 1] = Y[: min(s, n) + 1] - y0
+    far = cq.FarMemory(w, b0)
+    t = min(s, n) + 1
+    while t <= n:
+        t_blk = min((t // b0 + 1) * b0, n + 1)
+        if t % b0 == 0:
+            far.update(hist, U, t)
+        step(t, t_blk, h, ha, w, b0, hist, Y, V, A, y0, Wst, s, C1, C3, K, G, fsh, F, Omega, tol)
+        U[t:t_blk] = Y[t:t_blk] - y0
+        t = t_blk
+    return Solution(t=h * np.arange(n + 1), y=Y, v=V)
+
+
+
+def sweep(model: Model, F, Omegas, *, settle_periods=200, measure_periods=10, steps_per_period=128,
+          order=1.0, y0=None, v0=None, method="cq"):
+    """Steady amplitudes along a sequence of (F, Ω), each run continuing from the previous state.
+
+    Sweep up or down by passing the sequence in that order; a jump shows as a
+    discontinuity of the returned amplitudes.  ``F`` and ``Omegas`` broadcast.
+    The memory of the Caputo derivative restarts at each point (its history is
+    not carried over), so ``settle_periods`` must cover the algebraic transient.
+
+    Returns
+    -------
+    list of SteadyState
+    """
+    F, Omegas = np.broadcast_arrays(np.atleast_1d(np.asarray(F, float)), np.atleast_1d(np.asarray(Omegas, float)))
+    out = []
+    for Fi, Wi in zip(F, Omegas):
+        ss = steady_response(model, Fi, Wi, settle_periods=settle_periods, measure_periods=measure_periods,
+                             steps_per_period=steps_per_period, order=order, y0=y0, v0=v0, method=method)
+        y0, v0 = ss.y[0], ss.v[0]
+        out.append(ss)
+    return out

@@ -1,0 +1,309 @@
+r"""Convolution quadrature for the Caputo derivative (Lubich), with starting weights
+and a fast, FFT-blocked evaluation of the memory.
+
+The Caputo derivative of u = y − y(0) at t_n = nh is approximated by
+
+.. math:: D^\alpha u(t_n) \approx h^{-\alpha}\Big[\sum_{k=0}^{n}\omega_{n-k}u_k
+          + \sum_{j=1}^{s} \tilde w_{n,j}\,u_j\Big],
+
+with the BDF2 weights :math:`\sum_k\omega_k\zeta^k = \big(\tfrac32 - 2\zeta + \tfrac12\zeta^2\big)^\alpha`
+(second order for smooth u, :cite:p:`lubich1986`) and starting weights
+:math:`\tilde w_{n,j}` that make the rule exact for :math:`u = t^{\gamma_i}`, i = 1 … s, the
+non-smooth terms of the solution near t = 0 (for D^α y = −λy these are
+γ ∈ {kα + j} < 2).  Without them the order drops to about 1 + α.
+
+The history :math:`\sum_{k<n}\omega_{n-k}u_k` is split by lag: lags below ``b0`` are
+summed directly at every step, and each dyadic lag band [L, 2L), L = b0·2^j, is
+added for a whole aligned block of L future outputs by one FFT convolution as
+soon as its inputs are known, so the total cost is O(N log² N).
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy import signal, special
+
+__all__ = ["bdf2_weights", "starting_exponents", "starting_weights", "far_history_update"]
+
+
+def bdf2_weights(alpha: float, n: int) -> np.ndarray:
+    """First ``n`` BDF2 convolution-quadrature weights of D^α (without the h^{-α} factor)."""
+    k = np.arange(1, n)
+    b = np.empty(n)
+    b[0] = 1.0
+    b[1:] = np.cumprod((k - 1 - alpha) / k)  # (1 - z)^alpha
+    m = min(n, 80)  # (1 - z/3)^alpha: coefficients fall like 3^-k
+    c = b[:m] / 3.0 ** np.arange(m)
+    return (1.5**alpha) * np.convolve(b, c)[:n]
+
+
+def starting_exponents(alpha: float, order: float = 2.0, kind: str = "relaxation", max_terms: int = 12):
+    """Exponents γ < ``order`` of the non-smooth terms u ~ t^γ near t = 0.
+
+    ``kind="relaxation"`` (D^α y = −λy): γ ∈ {kα}; ``kind="oscillator"``
+    (y'' + c D^α y + … = f): γ ∈ {1} ∪ {j + k(2 − α)}, k ≥ 1.
+    """
+    if not 0 < alpha <= 1:
+        raise ValueError(f"alpha={alpha} is outside the valid range (0, 1]")
+    g = set()
+    if kind == "relaxation":
+        # y = sum_k c_k t^{k alpha} for D^alpha y = -lambda y (constant forcing)
+        for k in range(1, 40):
+            v = k * alpha
+            if v < order - 1e-9:
+                g.add(round(v, 12))
+    elif kind == "oscillator":
+        g.add(1.0)
+        for k in range(1, 10):
+            for j in range(0, 3):
+                v = j + k * (2 - alpha)
+                if 0 < v < order - 1e-9:
+                    g.add(round(v, 12))
+    else:
+        raise ValueError(f"kind={kind!r} is not valid: 'relaxation' or 'oscillator'")
+    g = sorted(g)
+    if alpha == 1.0:
+        g = [x for x in g if abs(x - round(x)) > 1e-9]  # BDF2 needs no correction for polynomials
+    return np.array(g[:max_terms])
+
+
+def starting_weights(alpha: float, n: int, exponents, weights=None) -> np.ndarray:
+    """Starting weights w̃_{m,j}, m = 0 … n−1, j = 1 … s (array (n, s), no h^{-α} factor).
+
+    They solve Σ_j w̃_{m,j} j^{γ_i} = Γ(γ_i+1)/Γ(γ_i+1−α) m^{γ_i−α} − Σ_k ω_{m−k} k^{γ_i}.
+    """
+    g = np.atleast_1d(np.asarray(exponents, dtype=float))
+    s = g.size
+    if s == 0:
+        return np.zeros((n, 0))
+    w = bdf2_weights(alpha, n) if weights is None else weights[:n]
+    k = np.arange(n, dtype=float)
+    rhs = np.empty((n, s))
+    for i, gi in enumerate(g):
+        exact = special.gamma(gi + 1) / special.gamma(gi + 1 - alpha) * k ** (gi - alpha)
+        conv = signal.fftconvolve(w, k**gi)[:n]
+        rhs[:, i] = exact - conv
+    rhs[0] = 0.0
+    V = np.arange(1, s + 1, dtype=float)[None, :] ** g[:, None]  # V[i, j] = j^{gamma_i}
+    return np.linalg.solve(V, rhs.T).T
+
+
+def far_history_update(hist, u, w, t0, b0):
+    """Add the lag bands [L, 2L), L = b0·2^j with t0 % L == 0, to ``hist[t0 : t0+L]``.
+
+    ``u`` has shape (T, ...) (time first); inputs u[t0−2L+1 : t0] are all known at t0.
+    """
+    T = hist.shape[0]
+    L = b0
+    while t0 % L == 0 and L <= t0:
+        lo = t0 - 2 * L + 1
+        seg = u[max(lo, 0):t0]
+        if lo < 0:
+            seg = np.concatenate([np.zeros((-lo,) + u.shape[1:]), seg], axis=0)
+        ker = w[L:2 * L]
+        if ker.size < L:
+            ker = np.concatenate([ker, np.zeros(L - ker.size)])
+        kshape = (L,) + (1,) * (u.ndim - 1)
+        if L <= 64:
+            y = signal.convolve(seg, ker.reshape(kshape), mode="full", method="direct")
+        else:
+            y = signal.fftconvolve(seg, ker.reshape(kshape), mode="full", axes=0)
+        out = y[L - 1:2 * L - 1]
+        hi = min(t0 + L, T)
+        hist[t0:hi] += out[: hi - t0]
+        L *= 2
+
+
+# ====================================================================== steppers (compiled)
+try:  # numba is a hard dependency of the fast integrator; import lazily so the rest works without it
+    import numba as _nb
+except ImportError:  # pragma: no cover
+    _nb = None
+
+
+def _jit(f):
+    if _nb is None:
+        raise ImportError("the fast CQ integrator needs numba (pip install numba)")
+    return _nb.njit(cache=True)(f)
+
+
+def _local_relax(t_lo, t_hi, ha, lam, w, b0, hist, u, Wst, s, f0):
+    """Scalar D^α y = −λ y, u = y − y0: outputs t in [t_lo, t_hi)."""
+    for t in range(t_lo, t_hi):
+        r = hist[t]
+        dmax = min(b0 - 1, t)
+        for d in range(1, dmax + 1):
+            r += w[d] * u[t - d]
+        for q in range(s):
+            r += Wst[t, q] * u[q + 1]
+        # ha*(w0 u_t + r) = -lam (f0 + u_t)
+        u[t] = (-lam * f0 - ha * r) / (ha * w[0] + lam)
+
+
+def _gauss_py(J, b, N):
+    """In-place Gaussian elimination with partial pivoting for a small N×N system."""
+    for k in range(N):
+        p = k
+        for i in range(k + 1, N):
+            if abs(J[i, k]) > abs(J[p, k]):
+                p = i
+        if p != k:
+            for j in range(N):
+                J[k, j], J[p, j] = J[p, j], J[k, j]
+            b[k], b[p] = b[p], b[k]
+        for i in range(k + 1, N):
+            f = J[i, k] / J[k, k]
+            for j in range(k, N):
+                J[i, j] -= f * J[k, j]
+            b[i] -= f * b[k]
+    for k in range(N - 1, -1, -1):
+        acc = b[k]
+        for j in range(k + 1, N):
+            acc -= J[k, j] * b[j]
+        b[k] = acc / J[k, k]
+
+
+def _local_osc(t_lo, t_hi, h, ha, w, b0, hist, Y, V, A, Y0, Wst, s, C1, C3, K, G, fsh, F, Om, tol):
+    """Trapezoidal (Newmark average-acceleration) steps of the N-mode Galerkin system."""
+    B, N = Y.shape[1], Y.shape[2]
+    R = np.empty(N)
+    Yk = np.empty(N)
+    res = np.empty(N)
+    J = np.empty((N, N))
+    for t in range(t_lo, t_hi):
+        tt = t * h
+        for b in range(B):
+            for j in range(N):
+                r = hist[t, b, j]
+                dmax = min(b0 - 1, t)
+                for d in range(1, dmax + 1):
+                    r += w[d] * (Y[t - d, b, j] - Y0[b, j])
+                for q in range(s):
+                    r += Wst[t, q] * (Y[q + 1, b, j] - Y0[b, j])
+                R[j] = r
+            f = F[b] * np.cos(Om[b] * tt)
+            for j in range(N):
+                Yk[j] = Y[t - 1, b, j] + h * V[b, j] + 0.5 * h * h * A[b, j]
+            for it in range(30):
+                for j in range(N):
+                    sq = 0.0
+                    for m in range(N):
+                        sq += K[j, m] * Yk[m] * Yk[m]
+                    g = 0.0
+                    for m in range(N):
+                        g += G[j, m] * (2.0 * (Yk[m] - Y[t - 1, b, m]) / h - V[b, m])
+                    res[j] = (4.0 / (h * h)) * (Yk[j] - Y[t - 1, b, j]) - (4.0 / h) * V[b, j] - A[b, j] \
+                        - f * fsh[j] + g + C1[j] * Yk[j] + Yk[j] * sq + C3[j] * ha * (w[0] * (Yk[j] - Y0[b, j]) + R[j])
+                    for m in range(N):
+                        J[j, m] = (2.0 / h) * G[j, m] + 2.0 * Yk[j] * K[j, m] * Yk[m]
+                    J[j, j] += 4.0 / (h * h) + C1[j] + sq + C3[j] * ha * w[0]
+                _gauss(J, res, N)  # res <- J^{-1} res
+                dY = res
+                err = 0.0
+                for j in range(N):
+                    Yk[j] -= dY[j]
+                    err = max(err, abs(dY[j]))
+                scale = 1.0
+                for j in range(N):
+                    scale = max(scale, abs(Yk[j]))
+                if err <= tol * scale:
+                    break
+            for j in range(N):
+                yn = Y[t - 1, b, j]
+                vn = V[b, j]
+                an = A[b, j]
+                Y[t, b, j] = Yk[j]
+                V[b, j] = 2.0 * (Yk[j] - yn) / h - vn
+                A[b, j] = (4.0 / (h * h)) * (Yk[j] - yn) - (4.0 / h) * vn - an
+
+
+_compiled = {}
+
+
+def _kernel(name):
+    global _gauss
+    if name not in _compiled:
+        if name == "osc":
+            _gauss = _jit(_gauss_py)
+        _compiled[name] = _jit({"relax": _local_relax, "osc": _local_osc}[name])
+    return _compiled[name]
+
+
+_gauss = _gauss_py
+
+
+def relaxation(alpha, lam, T, N, *, y0=1.0, exponents=None, b0=64):
+    """Solve D^α y = −λ y, y(0) = y0 on [0, T] with N steps (the Mittag-Leffler test problem).
+
+    Returns the array y_0 … y_N.  ``exponents`` default to :func:`starting_exponents`
+    (kind "relaxation", at most 4 terms: more are ill-conditioned in double precision).
+    """
+    h = T / N
+    w = bdf2_weights(alpha, N + 1)
+    g = starting_exponents(alpha, kind="relaxation", max_terms=4) if exponents is None else np.asarray(exponents)
+    Wst = starting_weights(alpha, N + 1, g, w)
+    s = len(g)
+    ha = h ** (-alpha)
+    u = np.zeros(N + 1)
+    hist = np.zeros(N + 1)
+    step = _kernel("relax")
+    # starting block: u_1..u_s enter every step through the starting weights -> solve exactly (linear)
+    if s:
+        Am = np.zeros((s, s))
+        bv = np.full(s, -lam * y0)
+        for n in range(1, s + 1):
+            for k in range(1, n + 1):
+                Am[n - 1, k - 1] += ha * w[n - k]
+            Am[n - 1, :] += ha * Wst[n, :s]
+            Am[n - 1, n - 1] += lam
+        u[1:s + 1] = np.linalg.solve(Am, bv)
+    t = s + 1
+    while t <= N:
+        t_end = min((t // b0 + 1) * b0, N + 1)
+        if t % b0 == 0:
+            far_history_update(hist[:, None], u[:, None], w, t, b0)
+        step(t, t_end, ha, lam, w, b0, hist, u, Wst, s, y0)
+        t = t_end
+    return y0 + u
+
+
+
+class FarMemory:
+    """Blocked far-memory updates with the kernel spectra of each lag band cached.
+
+    Equivalent to :func:`far_history_update`, but each band's kernel ω[L:2L] is
+    transformed once, so an update costs one forward and one inverse real FFT.
+    """
+
+    def __init__(self, w, b0):
+        from scipy import fft as _fft
+
+        self._fft = _fft
+        self.w = w
+        self.b0 = b0
+        self.spec = {}
+
+    def _kernel(self, L):
+        if L not in self.spec:
+            nfft = self._fft.next_fast_len(3 * L - 1, real=True)
+            ker = self.w[L:2 * L]
+            if ker.size < L:
+                ker = np.concatenate([ker, np.zeros(L - ker.size)])
+            self.spec[L] = (nfft, self._fft.rfft(ker, nfft))
+        return self.spec[L]
+
+    def update(self, hist, U, t0):
+        T = hist.shape[0]
+        L = self.b0
+        M = int(np.prod(U.shape[1:]))
+        while t0 % L == 0 and L <= t0:
+            nfft, K = self._kernel(L)
+            lo = t0 - 2 * L + 1
+            seg = U[max(lo, 0):t0].reshape(-1, M)
+            if lo < 0:
+                seg = np.concatenate([np.zeros((-lo, M)), seg], axis=0)
+            workers = 2 if L >= 4096 and M > 1 else 1
+            X = self._fft.rfft(seg, nfft, axis=0, workers=workers)
+            y = self._fft.irfft(X * K[:, None], nfft, axis=0, workers=workers)[L - 1:2 * L - 1]
+            hi = min(t0 + L, T)
+            hist[t0:hi] += y[: hi - t0].reshape((hi - t0,) + U.shape[1:])
+            L *= 2
