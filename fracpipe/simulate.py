@@ -224,7 +224,7 @@ def integrate_cq(model: Model, t_end, dt, *, F=0.0, Omega=0.0, y0=None, v0=None,
     b0 : int
         Block size of the direct near-memory (a power of two).
     tol : float
-        Newton tolerance (relative to max(1, |ψ|)).
+        Newton tolerance (relative to the larger of 1 and the largest modal coordinate).
     exponents : array_like, optional
         Starting-weight exponents (default :func:`fracpipe.cq.starting_exponents`).
 
