@@ -117,6 +117,23 @@ class Branches:
         """Number of steady states at each x."""
         return np.sum(np.isfinite(self.a), axis=1)
 
+    @classmethod
+    def rebuilt(cls, values, name, build, sigma, *args):
+        """Branches at fixed σ (and ``args``) of an analysis rebuilt for each value.
+
+        ``build(v)`` returns the analysis (a resonance object) for one value of the
+        swept quantity; its ``branches(array([sigma]), *args)`` gives one row.
+        """
+        values = _finite_array(values, name)
+        rows = [build(float(v)).branches(np.array([sigma]), *args) for v in values]
+        width = max(b.a.shape[1] for b in rows)
+        a = np.full((len(rows), width), np.nan)
+        st = np.zeros((len(rows), width), bool)
+        for i, b in enumerate(rows):
+            a[i, : b.a.shape[1]] = b.a[0]
+            st[i, : b.a.shape[1]] = b.stable[0]
+        return cls(x=values, a=a, stable=st, name=name)
+
 
 @dataclass(frozen=True)
 class ResponseCurve:
@@ -395,20 +412,8 @@ class PrimaryResonance(SteadyDuffing):
 
         The model (and hence ω_n and every coefficient) is rebuilt for each value.
         """
-        values = _finite_array(values, name)
-        rows, stab = [], []
-        for v in values:
-            pr = primary(self.model.replace(**{name: float(v)}), self.mode, self.convention)
-            b = pr.branches(np.array([sigma]), np.array([F]))
-            rows.append(b.a[0])
-            stab.append(b.stable[0])
-        width = max(len(r) for r in rows)
-        a = np.full((len(rows), width), np.nan)
-        st = np.zeros((len(rows), width), bool)
-        for i, (r, s) in enumerate(zip(rows, stab)):
-            a[i, : len(r)] = r
-            st[i, : len(s)] = s
-        return Branches(x=values, a=a, stable=st, name=name)
+        return Branches.rebuilt(values, name, lambda v: primary(self.model.replace(**{name: v}), self.mode,
+                                                               self.convention), sigma, np.array([F]))
 
 
 def primary(model: Model, mode: int = 1, convention: str = "paper") -> PrimaryResonance:

@@ -134,16 +134,6 @@ def Lambda_from_force(model: Model, F, Omega, mode: int = 1, convention: str = "
     return out if out.ndim else float(out)
 
 
-def _stack(rows_a, rows_s, x, name):
-    width = max(len(r) for r in rows_a)
-    a = np.full((len(rows_a), width), np.nan)
-    st = np.zeros((len(rows_a), width), bool)
-    for i, (r, s) in enumerate(zip(rows_a, rows_s)):
-        a[i, : len(r)] = r
-        st[i, : len(s)] = s
-    return Branches(x=np.asarray(x, float), a=a, stable=st, name=name)
-
-
 # ====================================================================== superharmonic
 @dataclass(frozen=True)
 class SuperharmonicResonance:
@@ -210,21 +200,13 @@ class SuperharmonicResonance:
     def response_vs_Lambda(self, Lambdas, sigma) -> Branches:
         """Steady amplitudes at fixed σ versus Λ (Figs. 13, 18)."""
         Lambdas = _finite_array(Lambdas, "Lambda", nonneg=True)
-        rows_a, rows_s = [], []
-        for L in Lambdas:
-            b = superharmonic(self.model, self.mode, float(L), self.convention).branches(np.array([sigma]))
-            rows_a.append(b.a[0]); rows_s.append(b.stable[0])
-        return _stack(rows_a, rows_s, Lambdas, "Lambda")
+        return Branches.rebuilt(Lambdas, "Lambda", lambda L: superharmonic(self.model, self.mode, L, self.convention),
+                                sigma)
 
     def response_vs(self, name, values, sigma) -> Branches:
         """Steady amplitudes at fixed (σ, Λ) versus a ``Params`` field (Figs. 14, 15)."""
-        values = _finite_array(values, name)
-        rows_a, rows_s = [], []
-        for v in values:
-            sh = superharmonic(self.model.replace(**{name: float(v)}), self.mode, self.Lambda, self.convention)
-            b = sh.branches(np.array([sigma]))
-            rows_a.append(b.a[0]); rows_s.append(b.stable[0])
-        return _stack(rows_a, rows_s, values, name)
+        return Branches.rebuilt(values, name, lambda v: superharmonic(self.model.replace(**{name: v}), self.mode,
+                                                                      self.Lambda, self.convention), sigma)
 
 
 def superharmonic(model: Model, mode: int = 1, Lambda: float = 1.0, convention: str = "paper") -> SuperharmonicResonance:
@@ -429,24 +411,13 @@ class SubharmonicResonance:
     def response_vs_Lambda(self, Lambdas, sigma) -> Branches:
         """Trivial, lower and upper amplitudes at fixed σ versus Λ (Figs. 21, 26)."""
         Lambdas = _finite_array(Lambdas, "Lambda", nonneg=True)
-        rows_a, rows_s = [], []
-        for L in Lambdas:
-            if L == 0:
-                rows_a.append(np.array([0.0, np.nan, np.nan])); rows_s.append(np.array([True, False, False]))
-                continue
-            b = subharmonic(self.model, self.mode, float(L), self.convention).branches(np.array([sigma]))
-            rows_a.append(b.a[0]); rows_s.append(b.stable[0])
-        return _stack(rows_a, rows_s, Lambdas, "Lambda")
+        return Branches.rebuilt(Lambdas, "Lambda", lambda L: subharmonic(self.model, self.mode, L, self.convention),
+                                sigma)
 
     def response_vs(self, name, values, sigma) -> Branches:
         """Trivial, lower and upper amplitudes at fixed (σ, Λ) versus a ``Params`` field (Figs. 22, 23)."""
-        values = _finite_array(values, name)
-        rows_a, rows_s = [], []
-        for v in values:
-            sh = subharmonic(self.model.replace(**{name: float(v)}), self.mode, self.Lambda, self.convention)
-            b = sh.branches(np.array([sigma]))
-            rows_a.append(b.a[0]); rows_s.append(b.stable[0])
-        return _stack(rows_a, rows_s, values, name)
+        return Branches.rebuilt(values, name, lambda v: subharmonic(self.model.replace(**{name: v}), self.mode,
+                                                                    self.Lambda, self.convention), sigma)
 
 
 def subharmonic(model: Model, mode: int = 1, Lambda: float = 1.0, convention: str = "paper") -> SubharmonicResonance:
