@@ -190,7 +190,8 @@ def build_parser():
     c.add_argument("--sigma", type=float, default=0.1, help="detuning when sigma is not swept")
     c.add_argument("--F", type=float, default=10.0, help="force amplitude F-bar (primary)")
     c.add_argument("--Lambda", type=float, default=1.0, help="hard-excitation amplitude (secondary)")
-    c.add_argument("--convention", choices=("paper", "derived"), default="paper")
+    c.add_argument("--convention", choices=("paper", "derived", "gyroscopic"), default="paper",
+                   help="gyroscopic: primary only, coupling at order one")
     c.add_argument("--csv", help="write the CSV here instead of standard output")
     _add_params(c)
     c.set_defaults(func=cmd_curve)

@@ -41,7 +41,7 @@ from .galerkin import Model
 
 __all__ = ["CONVENTIONS", "Branches", "ResponseCurve", "SteadyDuffing", "PrimaryResonance", "primary"]
 
-CONVENTIONS = ("paper", "derived")
+CONVENTIONS = ("paper", "derived", "gyroscopic")
 
 
 def _check_convention(convention):
@@ -428,7 +428,11 @@ def primary(model: Model, mode: int = 1, convention: str = "paper") -> PrimaryRe
         The resonant mode n (1 ≤ n ≤ ``model.n_modes``).
     convention : {"paper", "derived"}
         ``"paper"``: Eqs. (46)–(47) exactly as printed (right-hand side f_n²);
-        ``"derived"``: the correct secular condition (right-hand side (f_n/2)²).
+        ``"derived"``: the correct secular condition (right-hand side (f_n/2)²), with the
+        paper's ordering of the gyroscopic terms at O(ε) (so ω_n = √c_n1);
+        ``"gyroscopic"``: the derived analysis carried out on the gyroscopic normal mode of
+        the linear N-mode system, i.e. with the coupling G at order one (see
+        :func:`_gyroscopic_primary`); identical to ``"derived"`` for one mode.
 
     Raises
     ------
@@ -454,6 +458,8 @@ def primary(model: Model, mode: int = 1, convention: str = "paper") -> PrimaryRe
             f"mode {mode} is not excited: xi0={model.params.xi0:g} is a node of phi_{mode} "
             f"(phi_{mode}(xi0) = 0), so its primary resonance is trivial; move xi0 off the node"
         )
+    if convention == "gyroscopic" and model.n_modes > 1:
+        return _gyroscopic_primary(model, mode)
     j = mode - 1
     w = float(model.omega[j])
     kappa, mu = modal_fractional_terms(float(model.c3[j]), w, model.params.alpha)
@@ -461,3 +467,57 @@ def primary(model: Model, mode: int = 1, convention: str = "paper") -> PrimaryRe
     return PrimaryResonance(omega=w, k=3.0 * float(model.cubic[j, j]) / 8.0, kappa=kappa, mu=mu,
                             f_unit=half * float(model.force_shape[j]),
                             model=model, mode=mode, convention=convention)
+
+
+def _gyroscopic_primary(model: Model, mode: int) -> PrimaryResonance:
+    r"""Primary resonance with the gyroscopic coupling treated at order one.
+
+    The linear conservative system :math:`\ddot q + G\dot q + C_1 q = 0` has the
+    gyroscopic modes :math:`q = \phi e^{i\tilde\omega\tau}` with
+    :math:`Q(i\tilde\omega)\phi = 0`, :math:`Q(s) = s^2I + sG + C_1`; since G is skew,
+    the left null vector is :math:`\bar\phi`.  With :math:`q_0 = A\phi e^{i\tilde\omega T_0} + \mathrm{c.c.}`
+    the solvability condition of the order-ε problem is
+
+    .. math:: \phi^H(2i\tilde\omega I + G)\phi\,A' + \phi^H C_3\phi\,(i\tilde\omega)^\alpha A
+              + \phi^H N_1\,A^2\bar A = \tfrac12\phi^H f\,e^{i\sigma T_1},
+
+    :math:`N_{1,j} = \sum_m K_{jm}(2\phi_j|\phi_m|^2 + \bar\phi_j\phi_m^2)`.  With φ normalised so
+    that its n-th component is 1, this is the single-mode secular condition with
+    2ω → −i φ^H(2iω̃ I + G)φ, c_3(iω)^α → φ^H C_3 φ (iω̃)^α, 3c_2 → φ^H N_1 and
+    f → |φ^H f|, detuned from ω̃ instead of √c_n1; the returned object keeps the
+    book's detuning Ω = √c_n1 + σ.
+    """
+    j = mode - 1
+    N = model.n_modes
+    C1 = np.diag(model.c1)
+    G = np.asarray(model.gyro)
+    A = np.zeros((2 * N, 2 * N))
+    A[:N, N:] = np.eye(N)
+    A[N:, :N] = -C1
+    A[N:, N:] = -G
+    ev, vec = np.linalg.eig(A)
+    up = ev.imag > 0
+    freqs, vecs = ev[up].imag, vec[:N, up]
+    order = np.argsort(freqs)
+    w_t = float(freqs[order][j])
+    phi = vecs[:, order][:, j]
+    if abs(phi[j]) < 1e-12:
+        raise ValueError(f"the gyroscopic mode {mode} has no component on phi_{mode}")
+    phi = phi / phi[j]
+    alpha = model.params.alpha
+    m_r = np.vdot(phi, (2j * w_t * np.eye(N) + G) @ phi)          # purely imaginary
+    d_r = np.vdot(phi, np.asarray(model.c3) * phi) * (1j * w_t) ** alpha
+    K = np.asarray(model.cubic)
+    absq = np.abs(phi) ** 2
+    N1 = 2 * phi * (K @ absq) + np.conj(phi) * (K @ (phi**2))
+    n_r = np.vdot(phi, N1)
+    f_r = np.vdot(phi, np.asarray(model.force_shape))
+    if abs(f_r) == 0:
+        raise ValueError(f"mode {mode} is not excited: the gyroscopic mode is orthogonal to the force at "
+                         f"xi0={model.params.xi0:g}")
+    w_eff = float((m_r / 1j).real) / 2.0
+    shift = w_t - float(model.omega[j])
+    kappa = float(d_r.real) / 2.0
+    mu = float(d_r.imag) / 2.0
+    return PrimaryResonance(omega=w_eff, k=float(n_r.real) / 8.0, kappa=kappa + w_eff * shift, mu=mu,
+                            f_unit=0.5 * abs(f_r), model=model, mode=mode, convention="gyroscopic")

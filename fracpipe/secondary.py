@@ -50,6 +50,9 @@ __all__ = [
 ]
 
 
+SECONDARY_CONVENTIONS = ("paper", "derived")
+
+
 def _modal(model, mode):
     j = mode - 1
     w = float(model.omega[j])
@@ -61,7 +64,9 @@ def _validate(model, mode, Lambda, convention):
     if not isinstance(model, Model):
         raise ValueError(f"model must be a fracpipe.Model, got {type(model).__name__}")
     mode = model.require_mode(mode)
-    _check_convention(convention)
+    if convention not in SECONDARY_CONVENTIONS:
+        raise ValueError(f"convention={convention!r} is not valid for a secondary resonance: "
+                         f"choose one of {SECONDARY_CONVENTIONS}")
     model.require_subcritical()
     Lambda = float(_finite_array(Lambda, "Lambda"))
     if Lambda < 0:

@@ -87,3 +87,24 @@ def test_energy_balance_free_undamped():
     sol = integrate_cq(m, 50.0, 0.01, y0=[1.0])
     y = sol.y[:, 0, 0]
     assert np.max(np.abs(y)) == pytest.approx(1.0, rel=1e-6)
+
+
+def test_gyroscopic_primary_agrees_with_two_mode_simulation():
+    # the derived analysis on the gyroscopic normal mode vs the full 2-mode Galerkin system
+    from fracpipe import primary
+    from fracpipe.simulate import sweep
+    m2 = Model(Params(alpha=0.5), n_modes=2)
+    pg = primary(m2, 1, "gyroscopic")
+    s_pk, a_pk = pg.peak(10.0)
+    sig = s_pk + np.array([-0.02, 0.0, 0.02])
+    runs = sweep(m2, 10.0, float(m2.omega[0]) + sig, settle_periods=300, measure_periods=20)
+    a_sim = np.array([r.amplitude[0, 0] for r in runs])
+    a_mms = np.array([pg.amplitudes(s, 10.0)[0] for s in sig])
+    np.testing.assert_allclose(a_mms, a_sim, rtol=0.02)
+    assert np.argmax(a_sim) == 1  # the simulated peak sits where the gyroscopic analysis puts it
+    # the paper's ordering misplaces it by the gyroscopic frequency shift
+    pd = primary(m2, 1, "derived")
+    assert abs(pd.peak(10.0)[0] - s_pk) > 0.1
+    # and on one mode the two coincide
+    m1 = Model(Params(alpha=0.5), n_modes=1)
+    assert primary(m1, 1, "gyroscopic").peak(10.0) == pytest.approx(primary(m1, 1, "derived").peak(10.0))
