@@ -52,6 +52,7 @@ sphinx:
       book/superharmonic: "S"
       book/subharmonic: "H"
       book/errata: "E"
+      book/verification: "V"
     math_eqref_format: "Eq. ({number})"
     numfig_format:
       figure: "Fig. %s"

@@ -102,7 +102,9 @@ def test_page_renders(browser, site, path, shot, min_images, min_math):
     if path == "book/primary.html":
         # the paper's equation number, in the display and in references to it
         assert "(46)" in text
-        assert "Fig. 8" in text
+        captions = page.evaluate("() => Array.from(document.querySelectorAll('span.caption-number'))"
+                                 ".map(e => e.innerText.trim())")
+        assert captions == [f"Fig. {n}" for n in range(4, 11)]  # the paper's figure numbers
     page.close()
 
 
