@@ -20,9 +20,9 @@ soon as its inputs are known, so the total cost is O(N log² N).
 from __future__ import annotations
 
 import numpy as np
-from scipy import signal, special
+from scipy import signal, special  # signal: fftconvolve for the starting weights
 
-__all__ = ["bdf2_weights", "starting_exponents", "starting_weights", "far_history_update"]
+__all__ = ["bdf2_weights", "starting_exponents", "starting_weights", "FarMemory", "relaxation"]
 
 
 def bdf2_weights(alpha: float, n: int) -> np.ndarray:
@@ -85,32 +85,6 @@ def starting_weights(alpha: float, n: int, exponents, weights=None) -> np.ndarra
     rhs[0] = 0.0
     V = np.arange(1, s + 1, dtype=float)[None, :] ** g[:, None]  # V[i, j] = j^{gamma_i}
     return np.linalg.solve(V, rhs.T).T
-
-
-def far_history_update(hist, u, w, t0, b0):
-    """Add the lag bands [L, 2L), L = b0·2^j with t0 % L == 0, to ``hist[t0 : t0+L]``.
-
-    ``u`` has shape (T, ...) (time first); inputs u[t0−2L+1 : t0] are all known at t0.
-    """
-    T = hist.shape[0]
-    L = b0
-    while t0 % L == 0 and L <= t0:
-        lo = t0 - 2 * L + 1
-        seg = u[max(lo, 0):t0]
-        if lo < 0:
-            seg = np.concatenate([np.zeros((-lo,) + u.shape[1:]), seg], axis=0)
-        ker = w[L:2 * L]
-        if ker.size < L:
-            ker = np.concatenate([ker, np.zeros(L - ker.size)])
-        kshape = (L,) + (1,) * (u.ndim - 1)
-        if L <= 64:
-            y = signal.convolve(seg, ker.reshape(kshape), mode="full", method="direct")
-        else:
-            y = signal.fftconvolve(seg, ker.reshape(kshape), mode="full", axes=0)
-        out = y[L - 1:2 * L - 1]
-        hi = min(t0 + L, T)
-        hist[t0:hi] += out[: hi - t0]
-        L *= 2
 
 
 # ====================================================================== steppers (compiled)
@@ -217,18 +191,17 @@ def _local_osc(t_lo, t_hi, h, ha, w, b0, hist, Y, V, A, Y0, Wst, s, C1, C3, K, G
 
 
 _compiled = {}
+_gauss = _gauss_py  # the name _local_osc calls; replaced by its compiled version before _local_osc is compiled
 
 
 def _kernel(name):
+    """The compiled stepping kernel ``name`` ("relax" or "osc"), compiled once per process (cached on disk)."""
     global _gauss
     if name not in _compiled:
-        if name == "osc":
+        if name == "osc" and _gauss is _gauss_py:
             _gauss = _jit(_gauss_py)
         _compiled[name] = _jit({"relax": _local_relax, "osc": _local_osc}[name])
     return _compiled[name]
-
-
-_gauss = _gauss_py
 
 
 def relaxation(alpha, lam, T, N, *, y0=1.0, exponents=None, b0=64):
@@ -256,11 +229,12 @@ def relaxation(alpha, lam, T, N, *, y0=1.0, exponents=None, b0=64):
             Am[n - 1, :] += ha * Wst[n, :s]
             Am[n - 1, n - 1] += lam
         u[1:s + 1] = np.linalg.solve(Am, bv)
+    far = FarMemory(w, b0)
     t = s + 1
     while t <= N:
         t_end = min((t // b0 + 1) * b0, N + 1)
         if t % b0 == 0:
-            far_history_update(hist[:, None], u[:, None], w, t, b0)
+            far.update(hist[:, None], u[:, None], t)
         step(t, t_end, ha, lam, w, b0, hist, u, Wst, s, y0)
         t = t_end
     return y0 + u
@@ -268,10 +242,12 @@ def relaxation(alpha, lam, T, N, *, y0=1.0, exponents=None, b0=64):
 
 
 class FarMemory:
-    """Blocked far-memory updates with the kernel spectra of each lag band cached.
+    """The far memory: lag bands [L, 2L), L = b0·2^j, added blockwise by FFT.
 
-    Equivalent to :func:`far_history_update`, but each band's kernel ω[L:2L] is
-    transformed once, so an update costs one forward and one inverse real FFT.
+    ``update(hist, U, t0)`` adds, for every band with t0 % L == 0, the contribution
+    Σ_{d=L}^{2L−1} ω_d U[t − d] to ``hist[t]`` for t in [t0, t0 + L); all its inputs
+    (t < t0) are known at t0.  Each band's kernel ω[L:2L] is transformed once, so an
+    update costs one forward and one inverse real FFT.
     """
 
     def __init__(self, w, b0):

@@ -69,7 +69,7 @@ def _panels(convs):
     return fig, np.atleast_1d(axes)
 
 
-def _title(ax, conv, many):
+def _title(conv, many):
     return f'convention="{conv}"' if many else None
 
 
@@ -137,7 +137,7 @@ def fig4(convention="both"):
             pr = primary(Model(BASE.replace(alpha=al)), 1, conv)
             plotting.plot_curve(ax, pr.frequency_response(10.0, (-0.15, 0.25)), C[i], fr"$\alpha={al}$")
             peaks[conv, al] = pr.peak(10.0)
-        plotting.finish(ax, r"$\sigma$", "$a$", title=_title(ax, conv, len(convs) > 1))
+        plotting.finish(ax, r"$\sigma$", "$a$", title=_title(conv, len(convs) > 1))
     lines = [f"alpha={al:4.2f} {conv:8s}: sigma_peak = {s:.5f}, a_peak = {a:.5f}" for (conv, al), (s, a) in peaks.items()]
     return FigureResult(4, fig, "\n".join(lines), dict(peaks=peaks), convention)
 
@@ -181,7 +181,7 @@ def fig6(convention="both"):
             three = b.x[b.count == 3]
             rng = f"[{three.min():.3f}, {three.max():.3f}]" if three.size else "none"
             lines.append(f"{al:4.1f} {conv:8s} {lo[0]:8.5f} {lo[90]:9.5f} {lo[-1]:9.5f} {b.count.max():6d}       {rng}")
-        plotting.finish(ax, r"$\beta$", "$a$", title=_title(ax, conv, len(convs) > 1))
+        plotting.finish(ax, r"$\beta$", "$a$", title=_title(conv, len(convs) > 1))
     return FigureResult(6, fig, "\n".join(lines), dict(curves=curves, beta=beta), convention)
 
 
@@ -216,7 +216,7 @@ def fig8(convention="both"):
             if Ff.size == 2:
                 plotting.jump_arrow(ax, Ff[1], af[1], pr.amplitudes(0.1, Ff[1] * 1.0001).max(), C[i])
                 plotting.jump_arrow(ax, Ff[0], af[0], pr.amplitudes(0.1, Ff[0] * 0.9999).min(), C[i])
-        plotting.finish(ax, r"$\bar F$", "$a$", title=_title(ax, conv, len(convs) > 1))
+        plotting.finish(ax, r"$\bar F$", "$a$", title=_title(conv, len(convs) > 1))
     lines = [f"alpha={al:.1f} {conv:8s}: fold forces F = {fmt(Ff)}, amplitudes at folds a = {fmt(af)}"
              for (conv, al), (Ff, af) in folds.items()]
     if "paper" in convs:
@@ -384,10 +384,9 @@ LAM_SUB = np.linspace(0.0, 5.0, 1001)
 
 def _sub_sigma_panel(ax, sb, color, label):
     plotting.plot_branches(ax, sb.branches(SIG_SUB), color, label)
-    s_min = sb.existence_sigma()[0]
+    s_min, a_min = sb.existence_point()
     if SIG_SUB[0] <= s_min <= SIG_SUB[-1]:
-        x2 = (2 * sb._s(s_min) * sb.q + sb._r()) / (2 * sb.q**2)
-        plotting.mark_folds(ax, [s_min], [np.sqrt(x2)], color)
+        plotting.mark_folds(ax, [s_min], [a_min], color)
     return s_min
 
 
@@ -409,7 +408,7 @@ def _sub_sigma_family(n, convention, key, values, base=None, mode_lambda=None):
                 smin[conv, v] = _sub_sigma_panel(ax, sb, C[i], lab)
                 amps[conv, v] = sb.amplitudes(4.0)
                 lines.append(f"{conv:8s} {key}={v:.1f}: sigma_min = {smin[conv, v]:.5f}; a(sigma=4) = {fmt(amps[conv, v])}")
-        plotting.finish(ax, r"$\sigma$", "$a$", title=_title(ax, conv, len(convs) > 1))
+        plotting.finish(ax, r"$\sigma$", "$a$", title=_title(conv, len(convs) > 1))
     return FigureResult(n, fig, "\n".join(lines), dict(smin=smin, amps=amps), convention)
 
 
@@ -431,7 +430,7 @@ def _sub_vs_lambda(n, convention, key, values):
             amps[conv, v] = sb.amplitudes(4.0)
             lines.append(f"{conv:8s} {key}={v:.1f}: nontrivial for Lambda in {_ivals(iv[conv, v])}; "
                          f"a(Lambda=1) = {fmt(amps[conv, v])}")
-        plotting.finish(ax, r"$\Lambda_1$", "$a$", title=_title(ax, conv, len(convs) > 1))
+        plotting.finish(ax, r"$\Lambda_1$", "$a$", title=_title(conv, len(convs) > 1))
     return FigureResult(n, fig, "\n".join(lines), dict(ivals=iv, amps=amps), convention)
 
 
@@ -448,7 +447,7 @@ def fig21(convention="both"):
     return _sub_vs_lambda(21, convention, "alpha", ALPHAS)
 
 
-def _sub_vs_beta(n, convention, base, families):
+def _sub_vs_beta(n, convention, families):
     convs = _convs(convention)
     beta = _beta_grid()
     fig, axes = _panels(convs)
@@ -460,18 +459,18 @@ def _sub_vs_beta(n, convention, base, families):
             has = beta[np.isfinite(b.a[:, 1])]
             rng = f"[{has.min():.3f}, {has.max():.3f}]" if has.size else "none"
             lines.append(f"{conv:8s} {label}: nontrivial for beta in {rng}")
-        plotting.finish(ax, r"$\beta$", "$a$", title=_title(ax, conv, len(convs) > 1))
+        plotting.finish(ax, r"$\beta$", "$a$", title=_title(conv, len(convs) > 1))
     return FigureResult(n, fig, "\n".join(lines), {}, convention)
 
 
 def fig22(convention="both"):
     fam = [(f"alpha={al}", 1, 1.0, BASE.replace(alpha=al, u=2.0)) for al in ALPHAS]
-    return _sub_vs_beta(22, convention, BASE, fam)
+    return _sub_vs_beta(22, convention, fam)
 
 
 def fig23(convention="both"):
     p23 = BASE.replace(xi0=0.25, alpha=0.3, u=2.0)
-    return _sub_vs_beta(23, convention, p23, [("mode 1", 1, SQ2, p23), ("mode 2", 2, 1.0, p23)])
+    return _sub_vs_beta(23, convention, [("mode 1", 1, SQ2, p23), ("mode 2", 2, 1.0, p23)])
 
 
 def fig24(convention="both"):

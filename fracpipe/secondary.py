@@ -341,6 +341,14 @@ class SubharmonicResonance:
         sigma_min = s_star + 9.0 * self.c2 * self.Lambda**2 / self.omega + 3.0 * self.kappa / self.omega
         return (float(sigma_min), float("inf"))
 
+    def existence_point(self):
+        """(σ_min, a) where the two nontrivial branches are born: X = (2 s* q + r)/(2q²)."""
+        s_min = self.existence_sigma()[0]
+        if not np.isfinite(s_min):
+            return (s_min, float("nan"))
+        x = (2.0 * self._s(s_min) * self.q + self._r()) / (2.0 * self.q**2)
+        return (s_min, float(np.sqrt(x)))
+
     def existence_Lambda(self, sigma):
         """Intervals of Λ ≥ 0 where the nontrivial response exists at fixed σ.
 

@@ -17,8 +17,8 @@ from given ψ(0), ψ̇(0).  Discretisation:
   ``D_n ≈ GL_n + (α/2)(GL_n − GL_{n−1})``, second order at t_n for smooth
   solutions (for α = 1 this is exactly the BDF2 derivative).
 
-A later issue replaces it by a fast convolution-quadrature integrator; this
-module stays as the O(N²) reference.
+The fast, second-order convolution-quadrature integrator is :func:`integrate_cq`;
+:func:`integrate` stays as the independent O(N²) reference.
 """
 from __future__ import annotations
 
@@ -139,10 +139,9 @@ def harmonic(t, y, frequency):
     ndarray of complex, shape y.shape[1:]
         ``abs(c)`` is the amplitude, ``angle(c)`` the phase.
     """
-    t = np.asarray(t, dtype=float)
-    e = np.exp(-1j * np.multiply.outer(t, np.atleast_1d(frequency)))
-    e = e.reshape(e.shape + (1,) * (np.ndim(y) - 2))
-    return 2.0 * np.mean(np.asarray(y)[..., :] * e, axis=0)
+    y = np.asarray(y)
+    e = np.exp(-1j * float(frequency) * np.asarray(t, dtype=float))
+    return 2.0 * np.mean(y * e.reshape((-1,) + (1,) * (y.ndim - 1)), axis=0)
 
 
 @dataclass(frozen=True)

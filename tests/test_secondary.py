@@ -170,3 +170,10 @@ def test_subharmonic_derived_against_time_integration(dsig):
     ss0 = steady_response(m1, float(sb.force(sigma)), W, settle_periods=240, measure_periods=30,
                           steps_per_period=96, order=1 / 3)
     assert ss0.amplitude[0, 0] < 1e-2 * a
+
+
+def test_subharmonic_existence_point_is_the_double_root():
+    sb = subharmonic(M3, 1, 1.0, "derived")
+    s_min, a_min = sb.existence_point()
+    lo, hi = sb.amplitudes(s_min + 1e-9)[1:]
+    assert lo == pytest.approx(a_min, rel=1e-3) and hi == pytest.approx(a_min, rel=1e-3)
