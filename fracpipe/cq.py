@@ -12,17 +12,29 @@ with the BDF2 weights :math:`\sum_k\omega_k\zeta^k = \big(\tfrac32 - 2\zeta + \t
 non-smooth terms of the solution near t = 0 (for D^α y = −λy these are
 γ ∈ {kα + j} < 2).  Without them the order drops to about 1 + α.
 
-The history :math:`\sum_{k<n}\omega_{n-k}u_k` is split by lag: lags below ``b0`` are
-summed directly at every step, and each dyadic lag band [L, 2L), L = b0·2^j, is
-added for a whole aligned block of L future outputs by one FFT convolution as
-soon as its inputs are known, so the total cost is O(N log² N).
+The history :math:`\sum_{k<n}\omega_{n-k}u_k` is split by lag.  Lags below ``b0``
+are summed directly at every step.  The far lags d ≥ b0 use the exact integral
+representation of the BDF2 weights (deform the Cauchy integral of δ(ζ)^α onto its branch
+cut [1, 3]; the cut [3, ∞) contributes O(3^{-d}), below round-off for d ≥ 64),
+
+.. math:: \omega_d = -\frac{\sin\pi\alpha}{2^\alpha\pi}\int_0^{\ln 3}
+          \big[(e^{s}-1)(3-e^{s})\big]^\alpha e^{-sd}\,ds,
+
+discretised by the trapezoidal rule in ln s: ω_d ≈ Σ_k c_k e^{−s_k d} for b0 ≤ d ≤ N
+(:class:`SumOfExponentials`, 130–170 terms for a relative error ~1e-13).  Each
+exponential carries its own running sum, updated once per step, so the memory costs
+O(N K) time and O(K) storage, i.e. linear in N (:cite:p:`lubich2002fast` use the same
+idea with Talbot contours).  The FFT-blocked evaluation of the same far sum
+(:class:`FarMemory`, O(N log² N)) is kept as an independent check (``memory="fft"``).
 """
 from __future__ import annotations
 
 import numpy as np
-from scipy import signal, special  # signal: fftconvolve for the starting weights
+from scipy import fft, special
 
-__all__ = ["bdf2_weights", "starting_exponents", "starting_weights", "FarMemory", "relaxation"]
+__all__ = ["bdf2_weights", "starting_exponents", "starting_weights", "SumOfExponentials", "FarMemory", "relaxation"]
+
+from dataclasses import dataclass
 
 
 def bdf2_weights(alpha: float, n: int) -> np.ndarray:
@@ -78,13 +90,65 @@ def starting_weights(alpha: float, n: int, exponents, weights=None) -> np.ndarra
     w = bdf2_weights(alpha, n) if weights is None else weights[:n]
     k = np.arange(n, dtype=float)
     rhs = np.empty((n, s))
+    nfft = fft.next_fast_len(2 * n - 1, real=True)
+    workers = 2 if n >= 2**16 else 1
+    W = fft.rfft(w, nfft, workers=workers)  # transformed once for all exponents
+    kg = k[None, :] ** g[:, None]
+    conv = fft.irfft(W * fft.rfft(kg, nfft, axis=1, workers=workers), nfft, axis=1, workers=workers)[:, :n]
     for i, gi in enumerate(g):
         exact = special.gamma(gi + 1) / special.gamma(gi + 1 - alpha) * k ** (gi - alpha)
-        conv = signal.fftconvolve(w, k**gi)[:n]
-        rhs[:, i] = exact - conv
+        rhs[:, i] = exact - conv[i]
     rhs[0] = 0.0
     V = np.arange(1, s + 1, dtype=float)[None, :] ** g[:, None]  # V[i, j] = j^{gamma_i}
     return np.linalg.solve(V, rhs.T).T
+
+
+@dataclass(frozen=True)
+class SumOfExponentials:
+    r"""ω_d ≈ Σ_k c_k e^{−s_k d} for b0 ≤ d ≤ n_max (the far BDF2 weights, see the module text).
+
+    Build it with :meth:`build`.  ``decay`` = e^{−s_k} advances a running sum by one
+    step, ``entry`` = e^{−s_k b0} weights the value that enters the far band.
+    """
+
+    s: np.ndarray
+    c: np.ndarray
+    b0: int
+
+    @property
+    def decay(self):
+        return np.exp(-self.s)
+
+    @property
+    def entry(self):
+        return np.exp(-self.s * self.b0)
+
+    def weights(self, d):
+        """The approximated weights ω_d at lags ``d`` (for checking against :func:`bdf2_weights`)."""
+        d = np.asarray(d, float)
+        return np.exp(-np.multiply.outer(d, self.s)) @ self.c
+
+    @classmethod
+    def build(cls, alpha: float, b0: int, n_max: int, *, h_tau: float = 0.25, tol: float = 1e-13):
+        """Nodes s_k = e^{τ_k}, τ_k equispaced by ``h_tau`` from ln(s_min) up to ln(40/b0)
+        (beyond it e^{−s d} < e^{−40} for every d ≥ b0); trapezoidal weights.
+
+        The truncation at s_min changes ω_d by ~ (s_min d)^{1+α} relative, so
+        s_min = tol^{1/(1+α)}/n_max; the step h_tau = 0.25 contributes ~1e-13
+        (tested against :func:`bdf2_weights`).  About 130–170 terms.
+        """
+        if not 0 < alpha <= 1:
+            raise ValueError(f"alpha={alpha} is outside the valid range (0, 1]")
+        if b0 < 64:
+            raise ValueError(f"b0={b0} must be >= 64 (the branch cut [3, inf) is neglected)")
+        if alpha == 1.0:  # omega(z) = delta(z) is a polynomial: no far memory at all
+            return cls(s=np.zeros(0), c=np.zeros(0), b0=b0)
+        s_max = min(40.0 / b0, np.log(3.0) - 1e-9)
+        tau = np.arange(np.log(tol ** (1.0 / (1.0 + alpha)) / max(n_max, b0)), np.log(s_max), h_tau)
+        s = np.exp(tau)
+        x = np.exp(s)
+        rho = -np.sin(np.pi * alpha) / np.pi * 2.0 ** (-alpha) * ((x - 1.0) * (3.0 - x)) ** alpha
+        return cls(s=s, c=h_tau * rho * s, b0=b0)
 
 
 # ====================================================================== steppers (compiled)
@@ -100,10 +164,20 @@ def _jit(f):
     return _nb.njit(cache=True)(f)
 
 
-def _local_relax(t_lo, t_hi, ha, lam, w, b0, hist, u, Wst, s, f0):
-    """Scalar D^α y = −λ y, u = y − y0: outputs t in [t_lo, t_hi)."""
+def _local_relax(t_lo, t_hi, ha, lam, w, b0, hist, use_hist, Sk, ck, ek, gk, u, Wst, s, f0):
+    """Scalar D^α y = −λ y, u = y − y0: outputs t in [t_lo, t_hi).
+
+    Far memory: ``hist[t]`` (FFT path, ``use_hist``) or the running sums ``Sk`` of the
+    sum-of-exponentials (``ck``, decay ``ek``, entry ``gk``; empty on the FFT path).
+    """
+    nk = ck.size
     for t in range(t_lo, t_hi):
-        r = hist[t]
+        r = hist[t] if use_hist else 0.0
+        m = t - b0
+        um = u[m] if m >= 0 else 0.0
+        for k in range(nk):
+            Sk[k] = ek[k] * Sk[k] + gk[k] * um
+            r += ck[k] * Sk[k]
         dmax = min(b0 - 1, t)
         for d in range(1, dmax + 1):
             r += w[d] * u[t - d]
@@ -136,9 +210,14 @@ def _gauss_py(J, b, N):
         b[k] = acc / J[k, k]
 
 
-def _local_osc(t_lo, t_hi, h, ha, w, b0, hist, Y, V, A, Y0, Wst, s, C1, C3, K, G, fsh, F, Om, tol):
-    """Trapezoidal (Newmark average-acceleration) steps of the N-mode Galerkin system."""
+def _local_osc(t_lo, t_hi, h, ha, w, b0, hist, use_hist, Sk, ck, ek, gk, Y, V, A, Y0, Wst, s,
+               C1, C3, K, G, fsh, F, Om, tol):
+    """Trapezoidal (Newmark average-acceleration) steps of the N-mode Galerkin system.
+
+    Far memory as in :func:`_local_relax`; ``Sk`` has shape (B, N, K).
+    """
     B, N = Y.shape[1], Y.shape[2]
+    nk = ck.size
     R = np.empty(N)
     Yk = np.empty(N)
     res = np.empty(N)
@@ -147,7 +226,12 @@ def _local_osc(t_lo, t_hi, h, ha, w, b0, hist, Y, V, A, Y0, Wst, s, C1, C3, K, G
         tt = t * h
         for b in range(B):
             for j in range(N):
-                r = hist[t, b, j]
+                r = hist[t, b, j] if use_hist else 0.0
+                m = t - b0
+                um = Y[m, b, j] - Y0[b, j] if m >= 0 else 0.0
+                for k in range(nk):
+                    Sk[b, j, k] = ek[k] * Sk[b, j, k] + gk[k] * um
+                    r += ck[k] * Sk[b, j, k]
                 dmax = min(b0 - 1, t)
                 for d in range(1, dmax + 1):
                     r += w[d] * (Y[t - d, b, j] - Y0[b, j])
@@ -204,11 +288,39 @@ def _kernel(name):
     return _compiled[name]
 
 
-def relaxation(alpha, lam, T, N, *, y0=1.0, exponents=None, b0=64):
+MEMORIES = ("soe", "fft")
+
+
+def far_memory(memory, alpha, w, b0, n, shape):
+    """The far-memory arguments of the stepping kernels for ``n`` steps of a state of ``shape``.
+
+    Returns ``(hist, use_hist, Sk, ck, ek, gk, far)``: for ``memory="soe"`` the running sums
+    and coefficients of :class:`SumOfExponentials` (``far`` is None); for ``"fft"`` the
+    history array that :class:`FarMemory` ``far`` fills block by block.
+    """
+    if memory == "soe":
+        e = SumOfExponentials.build(alpha, b0, n)
+        return (np.zeros((1,) + shape), False, np.zeros(shape + (e.s.size,)), e.c, e.decay, e.entry, None)
+    if memory == "fft":
+        z = np.zeros(0)
+        return (np.zeros((n + 1,) + shape), True, np.zeros(shape + (0,)), z, z, z, FarMemory(w, b0))
+    raise ValueError(f"memory={memory!r} is not valid: one of {MEMORIES}")
+
+
+def blocks(t, n, b0, blocked):
+    """Step ranges [lo, hi) covering t … n: one range, or (``blocked``) ranges aligned to b0."""
+    while t <= n:
+        hi = min((t // b0 + 1) * b0, n + 1) if blocked else n + 1
+        yield t, hi
+        t = hi
+
+
+def relaxation(alpha, lam, T, N, *, y0=1.0, exponents=None, b0=64, memory="soe"):
     """Solve D^α y = −λ y, y(0) = y0 on [0, T] with N steps (the Mittag-Leffler test problem).
 
     Returns the array y_0 … y_N.  ``exponents`` default to :func:`starting_exponents`
     (kind "relaxation", at most 4 terms: more are ill-conditioned in double precision).
+    ``memory`` is "soe" (sum of exponentials, O(N)) or "fft" (blocked FFT, O(N log² N)).
     """
     h = T / N
     w = bdf2_weights(alpha, N + 1)
@@ -217,7 +329,6 @@ def relaxation(alpha, lam, T, N, *, y0=1.0, exponents=None, b0=64):
     s = len(g)
     ha = h ** (-alpha)
     u = np.zeros(N + 1)
-    hist = np.zeros(N + 1)
     step = _kernel("relax")
     # starting block: u_1..u_s enter every step through the starting weights -> solve exactly (linear)
     if s:
@@ -229,16 +340,12 @@ def relaxation(alpha, lam, T, N, *, y0=1.0, exponents=None, b0=64):
             Am[n - 1, :] += ha * Wst[n, :s]
             Am[n - 1, n - 1] += lam
         u[1:s + 1] = np.linalg.solve(Am, bv)
-    far = FarMemory(w, b0)
-    t = s + 1
-    while t <= N:
-        t_end = min((t // b0 + 1) * b0, N + 1)
-        if t % b0 == 0:
-            far.update(hist[:, None], u[:, None], t)
-        step(t, t_end, ha, lam, w, b0, hist, u, Wst, s, y0)
-        t = t_end
+    hist, use_hist, Sk, ck, ek, gk, far = far_memory(memory, alpha, w, b0, N, ())
+    for lo, hi in blocks(s + 1, N, b0, far is not None):
+        if far is not None and lo % b0 == 0:
+            far.update(hist[:, None], u[:, None], lo)
+        step(lo, hi, ha, lam, w, b0, hist, use_hist, Sk, ck, ek, gk, u, Wst, s, y0)
     return y0 + u
-
 
 
 class FarMemory:

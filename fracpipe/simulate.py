@@ -203,16 +203,18 @@ def steady_response(model: Model, F, Omega, *, settle_periods=300, measure_perio
     return SteadyState(amplitude=amp, phase=np.angle(c_last), drift=drift, y=sol.y[-1], v=sol.v)
 
 
-def integrate_cq(model: Model, t_end, dt, *, F=0.0, Omega=0.0, y0=None, v0=None, b0=256, tol=1e-12,
-                 exponents=None) -> Solution:
+def integrate_cq(model: Model, t_end, dt, *, F=0.0, Omega=0.0, y0=None, v0=None, b0=64, tol=1e-12,
+                 exponents=None, memory="soe") -> Solution:
     r"""Fast second-order integration of the N-mode Galerkin system (same problem as :func:`integrate`).
 
     * ψ̈, ψ̇: the trapezoidal rule (Newmark average acceleration: no numerical damping
       of the oscillation), implicit, solved by Newton's method at each step;
     * D^α: BDF2 convolution quadrature with starting weights for the non-smooth
       terms t^γ, γ ∈ {1, 2 − α, …} < 2 of ψ − ψ(0) (:mod:`fracpipe.cq`);
-    * the memory: lags below ``b0`` summed directly in compiled code, longer lags
-      added blockwise by FFT convolution, O(N log² N) in total.
+    * the memory: lags below ``b0`` summed directly in compiled code, longer lags by a
+      sum of exponentials of the exact BDF2 weights (``memory="soe"``, O(N) time, error
+      ~1e-13 relative) or added blockwise by FFT convolution (``memory="fft"``,
+      O(N log² N), exact up to round-off; kept as a check).
 
     The first call compiles the stepping kernel (numba, cached on disk).
 
@@ -221,11 +223,13 @@ def integrate_cq(model: Model, t_end, dt, *, F=0.0, Omega=0.0, y0=None, v0=None,
     model, t_end, dt, F, Omega, y0, v0
         As for :func:`integrate`; F and Omega broadcast to a batch.
     b0 : int
-        Block size of the direct near-memory (a power of two).
+        Lags below ``b0`` are summed directly (a power of two, at least 64).
     tol : float
         Newton tolerance (relative to the larger of 1 and the largest modal coordinate).
     exponents : array_like, optional
         Starting-weight exponents (default :func:`fracpipe.cq.starting_exponents`).
+    memory : {"soe", "fft"}
+        Evaluation of the far memory (see :mod:`fracpipe.cq`).
 
     Returns
     -------
@@ -235,8 +239,8 @@ def integrate_cq(model: Model, t_end, dt, *, F=0.0, Omega=0.0, y0=None, v0=None,
 
     if not (np.isfinite(t_end) and np.isfinite(dt) and dt > 0 and t_end > 0):
         raise ValueError(f"t_end={t_end!r} and dt={dt!r} must be finite and positive")
-    if b0 < 2 or b0 & (b0 - 1):
-        raise ValueError(f"b0={b0} must be a power of two >= 2")
+    if b0 < 64 or b0 & (b0 - 1):
+        raise ValueError(f"b0={b0} must be a power of two >= 64")
     F, Omega = np.broadcast_arrays(np.atleast_1d(np.asarray(F, float)), np.atleast_1d(np.asarray(Omega, float)))
     F, Omega = np.ascontiguousarray(F), np.ascontiguousarray(Omega)
     B, N = F.size, model.n_modes
@@ -258,26 +262,26 @@ def integrate_cq(model: Model, t_end, dt, *, F=0.0, Omega=0.0, y0=None, v0=None,
     Y = np.empty((n + 1, B, N))
     Y[0] = y0
     Y[1:s + 1] = y0
-    hist = np.zeros((n + 1, B, N))
     step = cq._kernel("osc")
     ha = h ** (-alpha)
-    V, A = v0.copy(), a0.copy()
+    hist, use_hist, Sk, ck, ek, gk, far = cq.far_memory(memory, alpha, w, b0, n, (B, N))
+    mem = (hist, use_hist, Sk, ck, ek, gk)
+    ns = min(s, n)
     # starting block: the first s values enter every step through the starting weights;
-    # iterate the first s steps to a fixed point
+    # iterate the first s steps to a fixed point (ns < b0: the far memory is still empty)
     for _ in range(4 if s else 1):
         V, A = v0.copy(), a0.copy()
-        step(1, min(s, n) + 1, h, ha, w, b0, hist, Y, V, A, y0, Wst, s, C1, C3, K, G, fsh, F, Omega, tol)
-    U = np.zeros_like(Y)  # psi - psi0, the input of the far memory
-    U[: min(s, n) + 1] = Y[: min(s, n) + 1] - y0
-    far = cq.FarMemory(w, b0)
-    t = min(s, n) + 1
-    while t <= n:
-        t_blk = min((t // b0 + 1) * b0, n + 1)
-        if t % b0 == 0:
-            far.update(hist, U, t)
-        step(t, t_blk, h, ha, w, b0, hist, Y, V, A, y0, Wst, s, C1, C3, K, G, fsh, F, Omega, tol)
-        U[t:t_blk] = Y[t:t_blk] - y0
-        t = t_blk
+        step(1, ns + 1, h, ha, w, b0, *mem, Y, V, A, y0, Wst, s, C1, C3, K, G, fsh, F, Omega, tol)
+    U = None
+    if far is not None:
+        U = np.zeros_like(Y)  # psi - psi0, the input of the FFT far memory
+        U[: ns + 1] = Y[: ns + 1] - y0
+    for lo, hi in cq.blocks(ns + 1, n, b0, far is not None):
+        if far is not None and lo % b0 == 0:
+            far.update(hist, U, lo)
+        step(lo, hi, h, ha, w, b0, *mem, Y, V, A, y0, Wst, s, C1, C3, K, G, fsh, F, Omega, tol)
+        if far is not None:
+            U[lo:hi] = Y[lo:hi] - y0
     return Solution(t=h * np.arange(n + 1), y=Y, v=V)
 
 

@@ -5,7 +5,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from fracpipe import Model, Params
-from fracpipe.cq import bdf2_weights, relaxation, starting_weights
+from fracpipe.cq import SumOfExponentials, bdf2_weights, relaxation, starting_weights
 from fracpipe.simulate import integrate, integrate_cq, steady_response
 
 
@@ -13,15 +13,45 @@ def _order(Ns, errs):
     return -np.polyfit(np.log2(Ns), np.log2(errs), 1)[0]
 
 
-@pytest.mark.parametrize("alpha, min_order", [(0.5, 1.9), (0.8, 1.9), (0.3, 1.85)])
-def test_mittag_leffler_order(alpha, min_order):
-    # D^a y = -y, y(0) = 1 on [0, 1]: y = E_a(-t^a).  At alpha = 0.3 the observed order over
-    # 2^10..2^16 is 1.88 (it rises towards 2 with N): the 1.9 is not reached there.
-    Ns = [2**k for k in range(10, 17, 2)]
+@pytest.mark.parametrize("alpha", [0.3, 0.5, 0.8])
+def test_mittag_leffler_order(alpha):
+    # D^a y = -y, y(0) = 1 on [0, 1]: y = E_a(-t^a), every N = 2^10 ... 2^16.
+    # At alpha = 0.3 the error is A h^2 + B h^(2+alpha) with B/A ~ -4 (a least-squares fit of
+    # the seven errors has 1 % residual), so the local order rises 1.79 -> 1.98 and the fitted
+    # order over the whole range is 1.88: the 1.9 is met from 2^12 on, not from 2^10.
+    Ns = [2**k for k in range(10, 17)]
     exact = float(np.real(pml.mittag_leffler(-1.0, alpha, 1.0)))
-    errs = [abs(relaxation(alpha, 1.0, 1.0, N)[-1] - exact) for N in Ns]
-    assert _order(Ns, errs) >= min_order
-    assert errs[-1] < 1e-10
+    errs = np.array([abs(relaxation(alpha, 1.0, 1.0, N)[-1] - exact) for N in Ns])
+    local = np.log2(errs[:-1] / errs[1:])
+    assert _order(Ns, errs) >= (1.88 if alpha == 0.3 else 1.98)
+    assert _order(Ns[2:], errs[2:]) >= 1.9
+    assert np.all(np.diff(local) > -0.05) and local[-1] >= 1.95  # approaching 2 from below, no round-off floor
+    assert errs[-1] < 2e-11
+
+
+@pytest.mark.parametrize("alpha", [0.1, 0.3, 0.5, 0.8, 0.99])
+def test_sum_of_exponentials_reproduces_the_far_weights(alpha):
+    n, b0 = 2**20, 64
+    w = bdf2_weights(alpha, n + 1)
+    soe = SumOfExponentials.build(alpha, b0, n)
+    d = np.unique(np.geomspace(b0, n, 300).astype(int))
+    # the reference weights themselves carry 2e-11 - 5e-11 relative round-off at d ~ 1e6 (a cumulative product)
+    np.testing.assert_allclose(soe.weights(d), w[d], rtol=1e-10)
+    np.testing.assert_allclose(soe.weights(d[d < 5000]), w[d[d < 5000]], rtol=1e-12)
+    assert soe.s.size < 180
+
+
+def test_soe_and_fft_memory_agree():
+    m = Model(Params(alpha=0.4), n_modes=2)
+    kw = dict(F=40.0, Omega=np.array([6.6, 7.0]), y0=[0.2, 0.01])
+    a = integrate_cq(m, 100.0, 0.004, memory="soe", **kw).y
+    b = integrate_cq(m, 100.0, 0.004, memory="fft", **kw).y
+    np.testing.assert_allclose(a, b, rtol=0, atol=1e-12 * np.abs(b).max())
+    assert np.abs(a - b).max() > 0  # two different evaluations, not one code path
+    ra, rb = relaxation(0.3, 2.0, 5.0, 5000, memory="soe"), relaxation(0.3, 2.0, 5.0, 5000, memory="fft")
+    np.testing.assert_allclose(ra, rb, rtol=0, atol=3e-12)
+    with pytest.raises(ValueError, match="memory"):
+        relaxation(0.3, 1.0, 1.0, 100, memory="direct")
 
 
 def test_bdf2_weights_generating_function():
