@@ -39,7 +39,8 @@ import numpy as np
 from .fractional import modal_fractional_terms
 from .galerkin import Model
 
-__all__ = ["CONVENTIONS", "Branches", "ResponseCurve", "SteadyDuffing", "PrimaryResonance", "primary"]
+__all__ = ["CONVENTIONS", "Branches", "ResponseCurve", "SteadyDuffing", "PrimaryResonance", "primary",
+           "GyroscopicMode", "gyroscopic_mode"]
 
 CONVENTIONS = ("paper", "derived", "gyroscopic")
 
@@ -469,31 +470,39 @@ def primary(model: Model, mode: int = 1, convention: str = "paper") -> PrimaryRe
                             model=model, mode=mode, convention=convention)
 
 
-def _gyroscopic_primary(model: Model, mode: int) -> PrimaryResonance:
-    r"""Primary resonance with the gyroscopic coupling treated at order one.
+@dataclass(frozen=True)
+class GyroscopicMode:
+    r"""Gyroscopic normal mode n of the linear conservative N-mode system and its modal coefficients.
 
-    The linear conservative system :math:`\ddot q + G\dot q + C_1 q = 0` has the
-    gyroscopic modes :math:`q = \phi e^{i\tilde\omega\tau}` with
-    :math:`Q(i\tilde\omega)\phi = 0`, :math:`Q(s) = s^2I + sG + C_1`; since G is skew,
-    the left null vector is :math:`\bar\phi`.  With :math:`q_0 = A\phi e^{i\tilde\omega T_0} + \mathrm{c.c.}`
-    the solvability condition of the order-ε problem is
-
-    .. math:: \phi^H(2i\tilde\omega I + G)\phi\,A' + \phi^H C_3\phi\,(i\tilde\omega)^\alpha A
-              + \phi^H N_1\,A^2\bar A = \tfrac12\phi^H f\,e^{i\sigma T_1},
-
-    :math:`N_{1,j} = \sum_m K_{jm}(2\phi_j|\phi_m|^2 + \bar\phi_j\phi_m^2)`.  With φ normalised so
-    that its n-th component is 1, this is the single-mode secular condition with
-    2ω → −i φ^H(2iω̃ I + G)φ, c_3(iω)^α → φ^H C_3 φ (iω̃)^α, 3c_2 → φ^H N_1 and
-    f → |φ^H f|, detuned from ω̃ instead of √c_n1; the returned object keeps the
-    book's detuning Ω = √c_n1 + σ.
+    :math:`\ddot q + G\dot q + C_1 q = 0` has modes :math:`q = \phi e^{i\tilde\omega\tau}`,
+    :math:`Q(i\tilde\omega)\phi = 0`, :math:`Q(s) = s^2I + sG + C_1`; G is skew, so the left null
+    vector is :math:`\bar\phi`.  φ is normalised to φ_n = 1.  Projected with φ^H, the order-ε
+    secular condition of any resonance of this mode reads
+    :math:`2i\,\omega_e A' + d A + n A^2\bar A + (\text{resonant terms}) = 0` with
+    :math:`2i\omega_e = \phi^H(2i\tilde\omega I + G)\phi`, :math:`d = \phi^H C_3\phi\,(i\tilde\omega)^\alpha`,
+    :math:`n = \phi^H N_1`, :math:`N_{1,j} = \sum_m K_{jm}(2\phi_j|\phi_m|^2 + \bar\phi_j\phi_m^2)`.
+    On one mode: φ = 1, ω̃ = ω_e = ω_n, d = c_n3(iω_n)^α, n = 3c_n2.
     """
+
+    omega_t: float
+    phi: np.ndarray
+    omega_e: float
+    d: complex
+    n: float
+
+    def project(self, v):
+        """φ^H v."""
+        return complex(np.vdot(self.phi, v))
+
+
+def gyroscopic_mode(model: Model, mode: int) -> GyroscopicMode:
+    """The :class:`GyroscopicMode` ``mode`` of ``model`` (ordered by frequency)."""
     j = mode - 1
     N = model.n_modes
-    C1 = np.diag(model.c1)
     G = np.asarray(model.gyro)
     A = np.zeros((2 * N, 2 * N))
     A[:N, N:] = np.eye(N)
-    A[N:, :N] = -C1
+    A[N:, :N] = -np.diag(model.c1)
     A[N:, N:] = -G
     ev, vec = np.linalg.eig(A)
     up = ev.imag > 0
@@ -504,20 +513,32 @@ def _gyroscopic_primary(model: Model, mode: int) -> PrimaryResonance:
     if abs(phi[j]) < 1e-12:
         raise ValueError(f"the gyroscopic mode {mode} has no component on phi_{mode}")
     phi = phi / phi[j]
-    alpha = model.params.alpha
     m_r = np.vdot(phi, (2j * w_t * np.eye(N) + G) @ phi)          # purely imaginary
-    d_r = np.vdot(phi, np.asarray(model.c3) * phi) * (1j * w_t) ** alpha
+    d_r = np.vdot(phi, np.asarray(model.c3) * phi) * (1j * w_t) ** model.params.alpha
     K = np.asarray(model.cubic)
-    absq = np.abs(phi) ** 2
-    N1 = 2 * phi * (K @ absq) + np.conj(phi) * (K @ (phi**2))
-    n_r = np.vdot(phi, N1)
-    f_r = np.vdot(phi, np.asarray(model.force_shape))
+    N1 = 2 * phi * (K @ np.abs(phi) ** 2) + np.conj(phi) * (K @ (phi**2))
+    return GyroscopicMode(omega_t=w_t, phi=phi, omega_e=float((m_r / 1j).real) / 2.0, d=complex(d_r),
+                          n=float(np.vdot(phi, N1).real))
+
+
+def _gyroscopic_primary(model: Model, mode: int) -> PrimaryResonance:
+    r"""Primary resonance with the gyroscopic coupling treated at order one.
+
+    On the :class:`GyroscopicMode` φ (with :math:`q_0 = A\phi e^{i\tilde\omega T_0}` + c.c.)
+    the solvability condition of the order-ε problem is
+
+    .. math:: 2i\omega_e A' + d\,A + n\,A^2\bar A = \tfrac12\phi^H f\,e^{i\sigma T_1},
+
+    i.e. the single-mode secular condition with 2ω → 2ω_e, c_3(iω)^α → d, 3c_2 → n and
+    f → |φ^H f|, detuned from ω̃ instead of √c_n1; the returned object keeps the
+    book's detuning Ω = √c_n1 + σ.
+    """
+    g = gyroscopic_mode(model, mode)
+    f_r = g.project(np.asarray(model.force_shape))
     if abs(f_r) == 0:
         raise ValueError(f"mode {mode} is not excited: the gyroscopic mode is orthogonal to the force at "
                          f"xi0={model.params.xi0:g}")
-    w_eff = float((m_r / 1j).real) / 2.0
-    shift = w_t - float(model.omega[j])
-    kappa = float(d_r.real) / 2.0
-    mu = float(d_r.imag) / 2.0
-    return PrimaryResonance(omega=w_eff, k=float(n_r.real) / 8.0, kappa=kappa + w_eff * shift, mu=mu,
-                            f_unit=0.5 * abs(f_r), model=model, mode=mode, convention="gyroscopic")
+    shift = g.omega_t - float(model.omega[mode - 1])
+    return PrimaryResonance(omega=g.omega_e, k=g.n / 8.0, kappa=g.d.real / 2.0 + g.omega_e * shift,
+                            mu=g.d.imag / 2.0, f_unit=0.5 * abs(f_r), model=model, mode=mode,
+                            convention="gyroscopic")

@@ -41,12 +41,13 @@ import numpy as np
 
 from .fractional import modal_fractional_terms
 from .galerkin import Model
-from .resonance import Branches, ResponseCurve, SteadyDuffing, _check_convention, _finite_array
+from .resonance import Branches, ResponseCurve, SteadyDuffing, _check_convention, _finite_array, gyroscopic_mode
 
 __all__ = [
     "Lambda_from_force", "force_from_Lambda",
     "SuperharmonicResonance", "superharmonic",
     "SubharmonicResonance", "subharmonic",
+    "hard_response", "secondary_gyroscopic", "subharmonic_gyroscopic_state",
 ]
 
 
@@ -240,6 +241,16 @@ def superharmonic(model: Model, mode: int = 1, Lambda: float = 1.0, convention: 
     return SuperharmonicResonance(model=model, mode=mode, Lambda=Lambda, convention=convention, core=core)
 
 
+def _subharmonic_x(s, q, m, r):
+    """X = a² of the (lower, upper) nontrivial roots of (s − qX)² + m² = rX; NaN where absent."""
+    B = 2.0 * s * q + r
+    disc = B * B - 4.0 * q * q * (s * s + m * m)
+    with np.errstate(invalid="ignore"):
+        root = np.sqrt(np.where(disc >= 0, disc, np.nan))
+    ok = (disc >= 0) & (B > 0)
+    return np.where(ok, (B - root) / (2 * q * q), np.nan), np.where(ok, (B + root) / (2 * q * q), np.nan)
+
+
 # ====================================================================== subharmonic
 @dataclass(frozen=True)
 class SubharmonicResonance:
@@ -299,17 +310,7 @@ class SubharmonicResonance:
     # ------------------------------------------------------------------ steady states
     def _nontrivial_x(self, sigma):
         """X = a² of the (lower, upper) nontrivial branches; NaN where they do not exist."""
-        sigma = np.asarray(sigma, float)
-        q, m, r = self.q, self.m, self._r()
-        s = self._s(sigma)
-        B = 2.0 * s * q + r
-        disc = B * B - 4.0 * q * q * (s * s + m * m)
-        with np.errstate(invalid="ignore"):
-            root = np.sqrt(np.where(disc >= 0, disc, np.nan))
-        lo = (B - root) / (2 * q * q)
-        hi = (B + root) / (2 * q * q)
-        ok = (disc >= 0) & (B > 0)
-        return np.where(ok, lo, np.nan), np.where(ok, hi, np.nan)
+        return _subharmonic_x(self._s(np.asarray(sigma, float)), self.q, self.m, self._r())
 
     def amplitudes(self, sigma):
         """Steady amplitudes at σ, sorted: 0 (trivial), and the lower and upper nontrivial ones."""
@@ -456,3 +457,122 @@ def subharmonic(model: Model, mode: int = 1, Lambda: float = 1.0, convention: st
     return SubharmonicResonance(model=model, mode=mode, Lambda=Lambda, convention=convention,
                                 omega=w, c2=c2, kappa=kappa, mu=mu,
                                 c_rhs=c2 if convention == "derived" else 1.0)
+
+
+# ====================================================================== N-mode, gyroscopic mode
+def hard_response(model: Model, F, Omega):
+    r"""The Ω-harmonic of every mode under the hard force, ψ ≈ P e^{iΩτ} + c.c. (complex P, shape (N,)).
+
+    Harmonic balance of the Ω component of the full N-mode system, gyroscopic, fractional
+    and cubic terms included (the N-mode form of the ``"derived"`` Λ link):
+
+    .. math:: \big[C_1 - \Omega^2 I + i\Omega G + C_3(i\Omega)^\alpha\big]P
+              + \Big(\sum_m K_{jm}(2P_j|P_m|^2 + \bar P_jP_m^2)\Big)_j = \tfrac12\bar F\,\varepsilon\phi(\xi_0),
+
+    solved by Newton's method from the linear solution.  On one mode |P| is the
+    ``"derived"`` Λ of :func:`Lambda_from_force`.
+    """
+    from scipy.optimize import fsolve
+
+    from .fractional import harmonic_factor
+
+    F = float(_finite_array(F, "F"))
+    Omega = float(_finite_array(Omega, "Omega"))
+    if Omega <= 0:
+        raise ValueError(f"Omega={Omega:g} is outside the valid range (0, inf)")
+    N = model.n_modes
+    Q = (np.diag(model.c1) - Omega**2 * np.eye(N) + 1j * Omega * np.asarray(model.gyro)
+         + np.diag(model.c3) * harmonic_factor(Omega, model.params.alpha))
+    f = 0.5 * F * np.asarray(model.force_shape, float)
+    K = np.asarray(model.cubic)
+    P_lin = np.linalg.solve(Q, f.astype(complex))
+
+    def res(x):
+        P = x[:N] + 1j * x[N:]
+        r = Q @ P + 2 * P * (K @ np.abs(P) ** 2) + np.conj(P) * (K @ P**2) - f
+        return np.r_[r.real, r.imag]
+
+    x, info, ier, msg = fsolve(res, np.r_[P_lin.real, P_lin.imag], full_output=True, xtol=1e-13)
+    if ier != 1 or np.max(np.abs(res(x))) > 1e-9 * max(1.0, np.max(np.abs(f))):
+        raise ValueError(f"no harmonic-balance solution for F={F:g}, Omega={Omega:g}: {msg}")
+    return x[:N] + 1j * x[N:]
+
+
+def secondary_gyroscopic(model: Model, kind: str, F, sigma, mode: int = 1):
+    r"""Steady amplitudes of a secondary resonance of an N-mode model on its gyroscopic mode, at fixed F̄.
+
+    The ``"gyroscopic"`` counterpart of :func:`superharmonic` / :func:`subharmonic`: the
+    coupling G at order one (the :class:`~fracpipe.resonance.GyroscopicMode` φ, frequency ω̃),
+    and the hard-excitation term of *every* mode, q_0 = Aφe^{iω̃T_0} + P e^{iΩT_0} + c.c. with
+    P from :func:`hard_response`.  Projected with φ^H, the secular condition is
+
+    .. math:: 2i\omega_eA' + (d + x)A + nA^2\bar A + \begin{cases} s\,e^{i\tilde\sigma T_1}
+              & \text{superharmonic, } 3\Omega = \tilde\omega + \tilde\sigma\\
+              u\,\bar A^2e^{i\tilde\sigma T_1} & \text{subharmonic, } \Omega = 3\tilde\omega + \tilde\sigma\end{cases} = 0,
+
+    with :math:`x = \phi^H X`, :math:`X_j = \sum_m K_{jm}[2\phi_j|P_m|^2 + 2\phi_m(\bar P_mP_j + P_m\bar P_j)]`,
+    :math:`s = \phi^H(\sum_m K_{jm}P_jP_m^2)_j`, :math:`u = \phi^H(\sum_m K_{jm}(P_j\bar\phi_m^2 + 2\bar\phi_j\bar\phi_mP_m))_j`.
+    On one mode (φ = 1, P = Λ) these are 6c_2Λ², c_2Λ³ and 3c_2Λ: Eqs. (57) and (62)
+    with c_n2 on the right, i.e. the ``"derived"`` convention with the derived Λ link.
+
+    Parameters
+    ----------
+    model : Model
+    kind : {"super", "sub"}
+    F : float
+        Force amplitude F̄ (the same at every σ).
+    sigma : array_like
+        The book's detunings: 3Ω = ω_n + σ (super) or Ω = 3ω_n + σ (sub), ω_n = √c_n1.
+    mode : int
+
+    Returns
+    -------
+    list of ndarray
+        For each σ the real non-negative amplitudes of the ψ_n component at ω̃ ≈ 3Ω or Ω/3,
+        ascending (the subharmonic list starts with the trivial 0).
+    """
+    mode = model.require_mode(mode)
+    model.require_subcritical()
+    if kind not in ("super", "sub"):
+        raise ValueError(f"kind={kind!r} is not valid: 'super' or 'sub'")
+    if model.force_shape[mode - 1] == 0.0:
+        raise ValueError(f"mode {mode} is not excited: xi0={model.params.xi0:g} is a node of phi_{mode}")
+    g = gyroscopic_mode(model, mode)
+    w_n = float(model.omega[mode - 1])
+    out = []
+    for s_ in np.atleast_1d(_finite_array(sigma, "sigma")):
+        Omega = (w_n + s_) / 3.0 if kind == "super" else 3.0 * w_n + s_
+        P, D, s_r, u_r = _gyro_terms(model, g, F, Omega)
+        if kind == "super":
+            core = SteadyDuffing(omega=g.omega_e, k=g.n / 8.0, kappa=D.real / 2.0, mu=D.imag / 2.0, f_unit=abs(s_r))
+            out.append(core.amplitudes(3.0 * Omega - g.omega_t, 1.0))
+        else:
+            lo, hi = _subharmonic_x(Omega - 3.0 * g.omega_t - 3.0 * D.real / (2 * g.omega_e), 3.0 * g.n / (8 * g.omega_e),
+                                    3.0 * D.imag / (2 * g.omega_e), (3.0 * abs(u_r) / (4 * g.omega_e)) ** 2)
+            out.append(np.array([0.0] + [float(np.sqrt(x)) for x in (lo, hi) if np.isfinite(x)]))
+    return out
+
+
+def _gyro_terms(model, g, F, Omega):
+    """P, d + x, s and u of :func:`secondary_gyroscopic` at (F̄, Ω)."""
+    phi, pc, K = g.phi, np.conj(g.phi), np.asarray(model.cubic)
+    P = hard_response(model, F, Omega)
+    X = 2 * phi * (K @ np.abs(P) ** 2) + 2 * P * (K @ (phi * np.conj(P))) + 2 * np.conj(P) * (K @ (phi * P))
+    return (P, g.d + g.project(X), g.project(P * (K @ P**2)), g.project(P * (K @ pc**2) + 2 * pc * (K @ (pc * P))))
+
+
+def subharmonic_gyroscopic_state(model: Model, F, sigma, a, mode: int = 1):
+    r"""(ψ(0), ψ̇(0)) on the nontrivial subharmonic steady state of amplitude ``a`` (from
+    :func:`secondary_gyroscopic`): q_0 = Aφe^{iω̃τ} + Pe^{iΩτ} + c.c. at τ = 0, |A| = a/2, with the
+    phase of A from the steady secular condition.  A start for a run on that branch.
+    """
+    mode = model.require_mode(mode)
+    a = float(_finite_array(a, "a", nonneg=True))
+    if a == 0.0:
+        raise ValueError("a=0 is the trivial state: give a nontrivial amplitude a > 0")
+    g = gyroscopic_mode(model, mode)
+    Omega = 3.0 * float(model.omega[mode - 1]) + float(_finite_array(sigma, "sigma"))
+    P, D, _, u_r = _gyro_terms(model, g, F, Omega)
+    z = (2.0 * g.omega_e * (Omega - 3.0 * g.omega_t) / 3.0 - D - g.n * a * a / 4.0) / (0.5 * u_r * a)  # e^{-3i theta}
+    A = 0.5 * a * np.exp(-1j * np.angle(z) / 3.0)
+    return 2.0 * np.real(A * g.phi + P), 2.0 * np.real(1j * g.omega_t * A * g.phi + 1j * Omega * P)

@@ -177,3 +177,48 @@ def test_subharmonic_existence_point_is_the_double_root():
     s_min, a_min = sb.existence_point()
     lo, hi = sb.amplitudes(s_min + 1e-9)[1:]
     assert lo == pytest.approx(a_min, rel=1e-3) and hi == pytest.approx(a_min, rel=1e-3)
+
+
+def test_gyroscopic_secondary_reduces_to_derived_on_one_mode():
+    from fracpipe.secondary import hard_response, secondary_gyroscopic
+    m = Model(Params(u=3.0, alpha=0.5), n_modes=1)
+    sh = superharmonic(m, 1, 1.0, "derived")
+    for s in (-0.2, sh.peak()[0], 0.1):
+        F = float(sh.force(s))
+        assert abs(hard_response(m, F, float(sh.Omega(s)))[0]) == pytest.approx(1.0, rel=1e-10)
+        np.testing.assert_allclose(secondary_gyroscopic(m, "super", F, [s])[0], sh.amplitudes(s), rtol=1e-9)
+    sb = subharmonic(m, 1, 1.0, "derived")
+    s = sb.existence_sigma()[0] + 0.3
+    np.testing.assert_allclose(secondary_gyroscopic(m, "sub", float(sb.force(s)), [s])[0], sb.amplitudes(s), rtol=1e-9)
+    with pytest.raises(ValueError, match="kind"):
+        secondary_gyroscopic(m, "primary", 1.0, [0.0])
+
+
+def test_gyroscopic_secondary_agrees_with_two_mode_simulation():
+    # 2-mode model, u = 3: the superharmonic at Lambda = 0.5 and the subharmonic upper branch
+    from fracpipe.secondary import secondary_gyroscopic, subharmonic_gyroscopic_state
+    from fracpipe.simulate import steady_response
+    m1 = Model(Params(u=3.0, alpha=0.5), n_modes=1)
+    m2 = Model(Params(u=3.0, alpha=0.5), n_modes=2)
+    w = float(m2.omega[0])
+    sh = superharmonic(m1, 1, 0.5, "derived")
+    F = float(sh.force(sh.peak()[0]))
+    grid = np.linspace(-0.4, 0.3, 141)
+    a_g = np.array([a[-1] for a in secondary_gyroscopic(m2, "super", F, grid)])
+    s_pk = grid[np.argmax(a_g)]
+    sig = s_pk + np.array([-0.01, 0.0, 0.01])
+    a_sim = np.array([steady_response(m2, F, (w + s) / 3, settle_periods=80, measure_periods=6, steps_per_period=384,
+                                      order=3.0).amplitude[0, 0] for s in sig])
+    np.testing.assert_allclose(a_g[np.searchsorted(grid, sig - 1e-9)], a_sim, rtol=0.02)
+    assert np.argmax(a_sim) == 1
+    # the paper's ordering (single-mode formulas on the 2-mode model) puts the peak elsewhere
+    assert abs(superharmonic(m2, 1, 0.5, "derived").peak()[0] - s_pk) > 0.1
+    sb = subharmonic(m1, 1, 1.0, "derived")
+    s = sb.existence_sigma()[0] + 0.1
+    Fs = float(sb.force(s))
+    a = secondary_gyroscopic(m2, "sub", Fs, [s])[0][-1]
+    y0, v0 = subharmonic_gyroscopic_state(m2, Fs, s, a)
+    r = steady_response(m2, Fs, 3 * w + s, settle_periods=240, measure_periods=30, steps_per_period=96,
+                        order=1 / 3, y0=y0, v0=v0)
+    assert a == pytest.approx(r.amplitude[0, 0], rel=0.05)   # 3.5 %: first-order truncation at a ~ 5.7
+    assert subharmonic(m2, 1, 1.0, "derived").amplitudes(s)[-1] < 0.6 * r.amplitude[0, 0]
