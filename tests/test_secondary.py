@@ -208,7 +208,7 @@ def test_gyroscopic_secondary_agrees_with_two_mode_simulation():
     s_pk = grid[np.argmax(a_g)]
     sig = s_pk + np.array([-0.01, 0.0, 0.01])
     a_sim = np.array([steady_response(m2, F, (w + s) / 3, settle_periods=80, measure_periods=6, steps_per_period=384,
-                                      order=3.0).amplitude[0, 0] for s in sig])
+                                      order=3.0, method="cq").amplitude[0, 0] for s in sig])
     np.testing.assert_allclose(a_g[np.searchsorted(grid, sig - 1e-9)], a_sim, rtol=0.02)
     assert np.argmax(a_sim) == 1
     # the paper's ordering (single-mode formulas on the 2-mode model) puts the peak elsewhere
@@ -219,6 +219,6 @@ def test_gyroscopic_secondary_agrees_with_two_mode_simulation():
     a = secondary_gyroscopic(m2, "sub", Fs, [s])[0][-1]
     y0, v0 = subharmonic_gyroscopic_state(m2, Fs, s, a)
     r = steady_response(m2, Fs, 3 * w + s, settle_periods=240, measure_periods=30, steps_per_period=96,
-                        order=1 / 3, y0=y0, v0=v0)
+                        order=1 / 3, y0=y0, v0=v0, method="cq")
     assert a == pytest.approx(r.amplitude[0, 0], rel=0.05)   # 3.5 %: first-order truncation at a ~ 5.7
     assert subharmonic(m2, 1, 1.0, "derived").amplitudes(s)[-1] < 0.6 * r.amplitude[0, 0]
