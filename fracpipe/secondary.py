@@ -469,7 +469,7 @@ def hard_response(model: Model, F, Omega):
     .. math:: \big[C_1 - \Omega^2 I + i\Omega G + C_3(i\Omega)^\alpha\big]P
               + \Big(\sum_m K_{jm}(2P_j|P_m|^2 + \bar P_jP_m^2)\Big)_j = \tfrac12\bar F\,\varepsilon\phi(\xi_0),
 
-    solved by Newton's method from the linear solution.  On one mode |P| is the
+    solved by Newton's method from the linear solution.  On one mode :math:`|P|` is the
     ``"derived"`` Λ of :func:`Lambda_from_force`.
     """
     from scipy.optimize import fsolve
@@ -563,7 +563,7 @@ def _gyro_terms(model, g, F, Omega):
 
 def subharmonic_gyroscopic_state(model: Model, F, sigma, a, mode: int = 1):
     r"""(ψ(0), ψ̇(0)) on the nontrivial subharmonic steady state of amplitude ``a`` (from
-    :func:`secondary_gyroscopic`): q_0 = Aφe^{iω̃τ} + Pe^{iΩτ} + c.c. at τ = 0, |A| = a/2, with the
+    :func:`secondary_gyroscopic`): q_0 = Aφe^{iω̃τ} + Pe^{iΩτ} + c.c. at τ = 0, :math:`|A| = a/2`, with the
     phase of A from the steady secular condition.  A start for a run on that branch.
     """
     mode = model.require_mode(mode)
