@@ -29,12 +29,12 @@ idea with Talbot contours).  The FFT-blocked evaluation of the same far sum
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 from scipy import fft, special
 
 __all__ = ["bdf2_weights", "starting_exponents", "starting_weights", "SumOfExponentials", "FarMemory", "relaxation"]
-
-from dataclasses import dataclass
 
 
 def bdf2_weights(alpha: float, n: int) -> np.ndarray:

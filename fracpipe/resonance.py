@@ -495,6 +495,12 @@ class GyroscopicMode:
         return complex(np.vdot(self.phi, v))
 
 
+def cubic_harmonic(K, z):
+    r"""The e^{iωτ} component of :math:`\psi_j\sum_m K_{jm}\psi_m^2` for ψ = z e^{iωτ} + c.c.:
+    :math:`2z_j\sum_m K_{jm}|z_m|^2 + \bar z_j\sum_m K_{jm}z_m^2` (:math:`3c_2|z|^2z` on one mode)."""
+    return 2 * z * (K @ np.abs(z) ** 2) + np.conj(z) * (K @ z**2)
+
+
 def gyroscopic_mode(model: Model, mode: int) -> GyroscopicMode:
     """The :class:`GyroscopicMode` ``mode`` of ``model`` (ordered by frequency)."""
     j = mode - 1
@@ -516,7 +522,7 @@ def gyroscopic_mode(model: Model, mode: int) -> GyroscopicMode:
     m_r = np.vdot(phi, (2j * w_t * np.eye(N) + G) @ phi)          # purely imaginary
     d_r = np.vdot(phi, np.asarray(model.c3) * phi) * (1j * w_t) ** model.params.alpha
     K = np.asarray(model.cubic)
-    N1 = 2 * phi * (K @ np.abs(phi) ** 2) + np.conj(phi) * (K @ (phi**2))
+    N1 = cubic_harmonic(K, phi)
     return GyroscopicMode(omega_t=w_t, phi=phi, omega_e=float((m_r / 1j).real) / 2.0, d=complex(d_r),
                           n=float(np.vdot(phi, N1).real))
 

@@ -41,7 +41,8 @@ import numpy as np
 
 from .fractional import modal_fractional_terms
 from .galerkin import Model
-from .resonance import Branches, ResponseCurve, SteadyDuffing, _check_convention, _finite_array, gyroscopic_mode
+from .resonance import (Branches, ResponseCurve, SteadyDuffing, _check_convention, _finite_array, cubic_harmonic,
+                        gyroscopic_mode)
 
 __all__ = [
     "Lambda_from_force", "force_from_Lambda",
@@ -489,7 +490,7 @@ def hard_response(model: Model, F, Omega):
 
     def res(x):
         P = x[:N] + 1j * x[N:]
-        r = Q @ P + 2 * P * (K @ np.abs(P) ** 2) + np.conj(P) * (K @ P**2) - f
+        r = Q @ P + cubic_harmonic(K, P) - f
         return np.r_[r.real, r.imag]
 
     x, info, ier, msg = fsolve(res, np.r_[P_lin.real, P_lin.imag], full_output=True, xtol=1e-13)
