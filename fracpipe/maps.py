@@ -427,19 +427,7 @@ def _hb_sub_point(row, i):
     a_ref = float(np.abs(harm.harmonics).max())
     a_mms = mms.amplitudes(sigma)[1:]
     guesses = [a * f for a in a_mms[::-1] for f in SUB_FACTORS] + list(a_ref * np.array([0.5, 2.0, 8.0]))
-    found = []
-    for g in guesses:
-        try:
-            st = hb.switch_to_subharmonic(harm, float(g), row.mode, n_phases=8)
-        except ValueError:
-            continue
-        a = st.amplitude(row.mode, 1)
-        if a <= 1e-6 * max(a_ref, 1e-12):
-            continue                                      # back on the harmonic state
-        if any(abs(a - b) <= 1e-6 * max(a, b) for b, _ in found):
-            continue
-        found.append((a, st.stable))
-    return count + sum(1 for _, s in found if s)
+    return count + sum(1 for s in hb.subharmonic_states(harm, [g for g in guesses if g > 0], row.mode) if s.stable)
 
 
 #: Ω/3 amplitudes tried around each multiple-scales amplitude (relative)

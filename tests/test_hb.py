@@ -237,3 +237,30 @@ def test_floquet_against_the_monodromy_matrix_on_a_subharmonic_saddle_node_pair(
     for st in (lower, upper, harm):
         ref = _monodromy_exponents(st)
         assert np.allclose(np.sort(st.floquet.exponents.real), ref, atol=2e-4 * (1 + np.abs(ref).max()))
+
+
+def test_subharmonic_states_finds_both_branches_once_each_in_order():
+    # alpha = 1, the pair of the monodromy test above: guesses around both, duplicated, give the
+    # saddle and the stable state once each, in increasing amplitude; the harmonic state is not one
+    m = Model(Params(u=3.0, alpha=1.0), n_modes=2)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        sb = subharmonic(m, 1, 2.0)
+        F, W = float(sb.force(2.0)), float(sb.Omega(2.0))
+    harm = hb.solve(m, F, W)
+    states = hb.subharmonic_states(harm, [6.86, 3.28, 6.86, 3.3])
+    a = [s.amplitude(1, 1) for s in states]
+    assert len(states) == 2 and a[0] < a[1]
+    assert [s.stable for s in states] == [False, True]
+    assert a[0] == pytest.approx(hb.switch_to_subharmonic(harm, 3.28).amplitude(1, 1), rel=1e-9)
+    # below the existence bound nothing but the harmonic state is reached
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        s_lo = sb.existence_sigma()[0] - 1.0
+        harm_lo = hb.solve(m, float(sb.force(s_lo)), float(sb.Omega(s_lo)))
+    assert hb.subharmonic_states(harm_lo, [3.0, 6.0]) == ()
+    for bad in ([], [0.0], [np.nan], [[1.0]]):
+        with pytest.raises(ValueError, match="guesses"):
+            hb.subharmonic_states(harm, bad)
+    with pytest.raises(ValueError, match="period-1"):
+        hb.subharmonic_states(states[0], [1.0])

@@ -302,3 +302,29 @@ def test_hard_response_at_small_eps_and_large_force(kind):
     assert np.all(np.isfinite(lam)) and np.isfinite(b.a).any(axis=1).all()
     st = hb.solve(m, 20000.0, float(r.Omega(0.0)))
     assert lam[1] == pytest.approx(st.amplitude(1, 1) / 2, rel=1e-3)
+
+
+def test_nonlinear_shift_is_the_closed_form_and_the_warning_threshold():
+    # one mode: 3 c12 a^2 / (8 c11) for all three resonances and conventions
+    import warnings
+
+    from fracpipe import ValidityWarning
+    from fracpipe.mms.validity import LIMIT
+    m = Model(Params(u=3.0, alpha=0.5), n_modes=1)
+    c = m.coefficients()
+    a = np.array([0.5, 2.0, 7.0])
+    ref = 3 * c["c12"] * a**2 / (8 * c["c11"])
+    for conv in ("paper", "derived", "gyroscopic"):
+        for res in (primary(m, 1, conv), superharmonic(m, 1, 1.0, conv), subharmonic(m, 1, 1.0, conv)):
+            np.testing.assert_allclose(res.nonlinear_shift(a), ref, rtol=1e-12)
+    # two modes: the ValidityWarning is raised exactly when the returned amplitudes pass LIMIT
+    sb = subharmonic(Model(Params(u=3.0, alpha=0.5), n_modes=2), 1, 1.0)
+    verdicts = []
+    for sigma in (0.5, 4.0):
+        with warnings.catch_warnings(record=True) as w:
+            warnings.simplefilter("always")
+            amps = sb.amplitudes(sigma)
+        warned = any(issubclass(x.category, ValidityWarning) for x in w)
+        assert warned == bool(sb.nonlinear_shift(amps.max()) > LIMIT)
+        verdicts.append(warned)
+    assert verdicts == [False, True]

@@ -19,7 +19,7 @@ continuation
     :func:`continue_curve`: pseudo-arclength continuation in Ω, F̄ or any ``Params`` field, folds.
 curves
     :func:`frequency_response`, :func:`force_response` in the book's detunings for the three
-    resonances, and :func:`switch_to_subharmonic`.
+    resonances, :func:`switch_to_subharmonic` and :func:`subharmonic_states`.
 cli
     ``python -m fracpipe curve … --method hb``.
 
@@ -28,10 +28,10 @@ periodic limit that the response approaches (with the steady-state derivative of
 and Hill's test detects exponential instability of that limit.
 """
 from .continuation import Branch, continue_curve
-from .curves import KINDS, force_response, frequency_response, switch_to_subharmonic
+from .curves import KINDS, force_response, frequency_response, subharmonic_states, switch_to_subharmonic
 from .residual import HBSystem
 from .solve import PeriodicState, solve
 from .stability import Floquet, floquet
 
 __all__ = ["solve", "PeriodicState", "continue_curve", "Branch", "frequency_response", "force_response",
-           "switch_to_subharmonic", "floquet", "Floquet", "HBSystem", "KINDS"]
+           "switch_to_subharmonic", "subharmonic_states", "floquet", "Floquet", "HBSystem", "KINDS"]

@@ -24,7 +24,7 @@ from ..model.galerkin import Model
 from .continuation import continue_curve
 from .solve import PeriodicState, solve
 
-__all__ = ["KINDS", "frequency_response", "force_response", "switch_to_subharmonic"]
+__all__ = ["KINDS", "frequency_response", "force_response", "switch_to_subharmonic", "subharmonic_states"]
 
 #: kind -> (period ν, harmonic of Ω/ν that resonates, Ω(σ, ω_n), σ(Ω, ω_n))
 KINDS = {
@@ -51,6 +51,40 @@ def switch_to_subharmonic(state: PeriodicState, a0, mode=1, n_phases=12) -> Peri
         raise ValueError("state must be a period-1 fracpipe.hb.PeriodicState (the harmonic response)")
     a0 = checks.real(a0, "a0", 0.0, lo_open=True)
     return solve(state.model, state.F, state.Omega, period=3, guess=a0, mode=mode, harmonic=1, n_phases=n_phases)
+
+
+def subharmonic_states(state: PeriodicState, guesses, mode=1, n_phases=8) -> tuple:
+    """The distinct 1:3 subharmonic states reached from a harmonic state by switching.
+
+    Each Ω/3 amplitude in ``guesses`` is tried with :func:`switch_to_subharmonic`; the states
+    that converge away from the harmonic one are kept once each (amplitudes equal to 1e-6
+    count as one), in increasing amplitude of the Ω/3 harmonic of ψ_mode.  A guess from which
+    Newton's method does not converge is skipped.  At large amplitude the exact branches lie
+    some per cent from the multiple-scales ones, and a guess exactly on one of them can land
+    on the other: try several amplitudes around each (``fracpipe.maps.SUB_FACTORS``).
+
+    Returns
+    -------
+    tuple of PeriodicState
+        Empty where no subharmonic state is reached.
+    """
+    if not isinstance(state, PeriodicState) or state.period != 1:
+        raise ValueError("state must be a period-1 fracpipe.hb.PeriodicState (the harmonic response)")
+    g = checks.real_array(guesses, "guesses", 0.0, lo_open=True, ndim=1)
+    a_ref = float(np.abs(state.harmonics).max())
+    found = []
+    for a0 in g:
+        try:
+            st = switch_to_subharmonic(state, float(a0), mode, n_phases=n_phases)
+        except ValueError:
+            continue
+        a = st.amplitude(mode, 1)
+        if a <= 1e-6 * max(a_ref, 1e-12):
+            continue                                      # back on the harmonic state
+        if any(abs(a - s.amplitude(mode, 1)) <= 1e-6 * max(a, s.amplitude(mode, 1)) for s in found):
+            continue
+        found.append(st)
+    return tuple(sorted(found, key=lambda s: s.amplitude(mode, 1)))
 
 
 def _sigma_curve(branch, kind, mode, w):

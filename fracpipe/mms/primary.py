@@ -32,7 +32,7 @@ from ..model.galerkin import Model
 from .conventions import Convention, resolve
 from .modal import Reduction
 from .slowflow import DuffingFlow, duffing_states
-from .validity import check_amplitudes, check_linear, collected
+from .validity import check_amplitudes, check_linear, collected, nonlinear_shift
 
 __all__ = ["PrimaryResonance", "primary"]
 
@@ -70,6 +70,11 @@ class PrimaryResonance:
     @property
     def where(self):
         return f"primary resonance of mode {self.mode} ({self.convention.name})"
+
+    def nonlinear_shift(self, a):
+        """The relative nonlinear frequency shift k a²/ω_e² at amplitude(s) ``a``: the number the
+        first-order expansion assumes small (a ValidityWarning above ``validity.LIMIT``)."""
+        return nonlinear_shift(self.k, self.omega, a)
 
     def Omega(self, sigma):
         """Forcing frequency Ω = ω_n + σ."""

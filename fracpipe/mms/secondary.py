@@ -32,7 +32,7 @@ from ..curves import Branches, ResponseCurve
 from ..model.galerkin import Model
 from .conventions import Convention, Hard, resolve
 from .modal import Reduction, hard_operator, secondary_terms
-from .validity import check_hard, check_linear, collected
+from .validity import check_hard, check_linear, collected, nonlinear_shift
 
 __all__ = ["SecondaryResonance", "force_from_Lambda", "Lambda_from_force", "excitation"]
 
@@ -132,6 +132,21 @@ class SecondaryResonance:
         if check:
             res._check()
         return res
+
+    @property
+    def omega(self) -> float:
+        """ω_e, the frequency of the mode the slow flow works on."""
+        return self.reduction.omega_e
+
+    @property
+    def k(self) -> float:
+        """The cubic coefficient of the slow flow, n/8 (3c_n2/8 on one mode)."""
+        return self.reduction.n / 8.0
+
+    def nonlinear_shift(self, a):
+        """The relative nonlinear frequency shift k a²/ω_e² at amplitude(s) ``a``: the number the
+        first-order expansion assumes small (a ValidityWarning above ``validity.LIMIT``)."""
+        return nonlinear_shift(self.k, self.omega, a)
 
     def eigenvalues(self, a, sigma):
         """Eigenvalues of :meth:`jacobian`; all real parts < 0 means stable."""

@@ -46,10 +46,6 @@ class SubharmonicResonance(SecondaryResonance):
         return subharmonic(model, mode, Lambda, convention, F=F, _check=check)
 
     @property
-    def omega(self) -> float:
-        return self.reduction.omega_e
-
-    @property
     def sigma_min(self) -> float:
         return -3.0 * self.reduction.omega_n
 
@@ -167,7 +163,7 @@ class SubharmonicResonance(SecondaryResonance):
 
     def _versus(self, sigma, name, x, **excitation):
         kappa, mu, g = self._coefficients(sigma, **excitation)
-        w, k = self.omega, self.reduction.n / 8.0
+        w, k = self.omega, self.k
         check_linear(w, kappa - self.reduction.kappa_shift, mu, self.where)
         a, stable = subharmonic_states(sigma, w, k, kappa, mu, g)
         check_amplitudes(k, w, a, self.where)

@@ -45,10 +45,6 @@ class SuperharmonicResonance(SecondaryResonance):
         return superharmonic(model, mode, Lambda, convention, F=F, _check=check)
 
     @property
-    def omega(self) -> float:
-        return self.reduction.omega_e
-
-    @property
     def sigma_min(self) -> float:
         return -self.reduction.omega_n
 
@@ -98,8 +94,8 @@ class SuperharmonicResonance(SecondaryResonance):
         kappa, mu, f = self._coefficients(sigma, **excitation)
         check_linear(self.omega, kappa - self.reduction.kappa_shift, mu, self.where)
         check_hard(self.hard_nonlinearity(sigma, **excitation), self.where)
-        a, st = duffing_states(self.omega * sigma - kappa, self.reduction.n / 8.0, mu, f)
-        check_amplitudes(self.reduction.n / 8.0, self.omega, a, self.where)
+        a, st = duffing_states(self.omega * sigma - kappa, self.k, mu, f)
+        check_amplitudes(self.k, self.omega, a, self.where)
         return Branches(x=np.asarray(x, float), a=a, stable=st, name=name)
 
 

@@ -26,7 +26,7 @@ import warnings
 
 import numpy as np
 
-__all__ = ["ValidityWarning", "LIMIT", "warn", "check_linear", "check_hard", "check_amplitudes", "collected"]
+__all__ = ["ValidityWarning", "LIMIT", "nonlinear_shift", "warn", "check_linear", "check_hard", "check_amplitudes", "collected"]
 
 #: Above this fraction of ω_n² a first-order term is no longer small.
 LIMIT = 0.2
@@ -77,13 +77,18 @@ def check_hard(ratio, where: str):
              f"{LIMIT:g}); the first-order expansion assumes that response weakly nonlinear")
 
 
+def nonlinear_shift(k, omega_e, a):
+    """The relative nonlinear frequency shift k a²/ω_e² (3c_n2a²/(8ω_n²) on one mode)."""
+    return k * np.asarray(a, float) ** 2 / omega_e**2
+
+
 def check_amplitudes(k, omega_e, a, where: str):
     """Warn when the nonlinear frequency shift k a²/ω² at a returned amplitude exceeds :data:`LIMIT`."""
     a = np.asarray(a, float)
     if not np.any(np.isfinite(a)):
         return
     a_max = float(np.nanmax(a))
-    shift = k * a_max**2 / omega_e**2
+    shift = float(nonlinear_shift(k, omega_e, a_max))
     if shift > LIMIT:
         warn(f"{where}: the nonlinear frequency shift 3c_n2 a^2/(8 omega_n^2) reaches {shift:.3g} at "
              f"a = {a_max:.4g} (above {LIMIT:g}); the first-order expansion assumes it small, so "
