@@ -1,0 +1,40 @@
+"""The stored chapters as a reader gets them: executed, without errors, readable in a browser."""
+import json
+import pathlib
+import re
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+NOTEBOOKS = sorted((ROOT / "book").glob("*.ipynb"))
+#: code cells are read in the rendered book without sideways scrolling
+WIDTH = 88
+
+
+def _code_cells(path):
+    nb = json.loads(path.read_text())
+    return [(i, c) for i, c in enumerate(nb["cells"])
+            if c["cell_type"] == "code" and "".join(c["source"]).strip()]
+
+
+def test_every_chapter_is_in_the_table_of_contents():
+    listed = set(re.findall(r"file:\s*(book/\S+)", (ROOT / "_toc.yml").read_text()))
+    listed |= set(re.findall(r"root:\s*(book/\S+)", (ROOT / "_toc.yml").read_text()))
+    assert NOTEBOOKS and {f"book/{p.stem}" for p in NOTEBOOKS} <= listed
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
+def test_stored_outputs_are_complete(path):
+    # nbval skips a cell stored unexecuted, so its outputs would never be compared
+    cells = _code_cells(path)
+    unrun = [i for i, c in cells if c.get("execution_count") is None]
+    errors = [i for i, c in cells for o in c.get("outputs", []) if o["output_type"] == "error"]
+    assert not unrun, f"{path.name}: cells {unrun} stored unexecuted"
+    assert not errors, f"{path.name}: cells {errors} stored with an error"
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
+def test_code_cells_fit_the_page(path):
+    long = [(i, len(line)) for i, c in _code_cells(path)
+            for line in "".join(c["source"]).splitlines() if len(line) > WIDTH]
+    assert not long, f"{path.name}: lines wider than {WIDTH} columns (cell, width): {long}"
