@@ -220,16 +220,22 @@ def _monodromy_exponents(state):
     return np.sort(np.log(np.abs(np.linalg.eigvals(Phi))) / T)
 
 
-def test_floquet_against_the_monodromy_matrix_on_a_subharmonic_saddle_node_pair():
-    # alpha = 1: the system is an ODE and the monodromy matrix gives the exponents exactly.  The
-    # lower subharmonic state is a saddle; an earlier selection of the Hill eigenvalues took two
-    # copies of one exponent and called it stable (found by the subharmonic maps)
+def _alpha1_subharmonic_pair():
+    """alpha = 1, two modes, u = 3, Lambda_1 = 2 at sigma = 2: the MMS analysis and the harmonic
+    state, from which a subharmonic saddle (a = 3.28) and a stable state (6.86) are reached."""
     m = Model(Params(u=3.0, alpha=1.0), n_modes=2)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         sb = subharmonic(m, 1, 2.0)
         F, W = float(sb.force(2.0)), float(sb.Omega(2.0))
-    harm = hb.solve(m, F, W)
+    return sb, hb.solve(m, F, W)
+
+
+def test_floquet_against_the_monodromy_matrix_on_a_subharmonic_saddle_node_pair():
+    # alpha = 1: the system is an ODE and the monodromy matrix gives the exponents exactly.  The
+    # lower subharmonic state is a saddle; an earlier selection of the Hill eigenvalues took two
+    # copies of one exponent and called it stable (found by the subharmonic maps)
+    _, harm = _alpha1_subharmonic_pair()
     lower = hb.switch_to_subharmonic(harm, 3.28)
     upper = hb.switch_to_subharmonic(harm, 6.86)
     assert lower.amplitude(1, 1) < upper.amplitude(1, 1)
@@ -242,12 +248,7 @@ def test_floquet_against_the_monodromy_matrix_on_a_subharmonic_saddle_node_pair(
 def test_subharmonic_states_finds_both_branches_once_each_in_order():
     # alpha = 1, the pair of the monodromy test above: guesses around both, duplicated, give the
     # saddle and the stable state once each, in increasing amplitude; the harmonic state is not one
-    m = Model(Params(u=3.0, alpha=1.0), n_modes=2)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        sb = subharmonic(m, 1, 2.0)
-        F, W = float(sb.force(2.0)), float(sb.Omega(2.0))
-    harm = hb.solve(m, F, W)
+    sb, harm = _alpha1_subharmonic_pair()
     states = hb.subharmonic_states(harm, [6.86, 3.28, 6.86, 3.3])
     a = [s.amplitude(1, 1) for s in states]
     assert len(states) == 2 and a[0] < a[1]
@@ -257,7 +258,7 @@ def test_subharmonic_states_finds_both_branches_once_each_in_order():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         s_lo = sb.existence_sigma()[0] - 1.0
-        harm_lo = hb.solve(m, float(sb.force(s_lo)), float(sb.Omega(s_lo)))
+        harm_lo = hb.solve(sb.model, float(sb.force(s_lo)), float(sb.Omega(s_lo)))
     assert hb.subharmonic_states(harm_lo, [3.0, 6.0]) == ()
     for bad in ([], [0.0], [np.nan], [[1.0]]):
         with pytest.raises(ValueError, match="guesses"):
