@@ -142,6 +142,11 @@ API = [
     ("sub-existence-Lambda-max-neg", lambda: SB.existence_Lambda(0.0, -1.0), "Lambda_max"),
     ("sub-initial-state-a-negative", lambda: SB.initial_state(1.0, -1.0), "a"),
     ("sub-far-detuning", lambda: SB.branches(np.array([-3.0, 0.0, 500.0])), None),
+    ("shift-a-negative", lambda: PR.nonlinear_shift(-1.0), "a"),
+    ("shift-a-nan", lambda: SB.nonlinear_shift([1.0, NAN]), "a"),
+    ("shift-a-bool", lambda: SH.nonlinear_shift(True), "a"),
+    ("shift-a-str", lambda: SB.nonlinear_shift("2"), "a"),
+    ("shift-a-zero-valid", lambda: SB.nonlinear_shift([0.0, 2.0]), None),
     ("sub-response-vs-bogus", lambda: SB.response_vs("bogus", [1.0], 0.0), "name"),
     # ---- free decay
     ("free-a0-negative", lambda: free_decay(M1, -1.0), "a0"),

@@ -74,7 +74,7 @@ class PrimaryResonance:
     def nonlinear_shift(self, a):
         """The relative nonlinear frequency shift k a²/ω_e² at amplitude(s) ``a``: the number the
         first-order expansion assumes small (a ValidityWarning above ``validity.LIMIT``)."""
-        return nonlinear_shift(self.k, self.omega, a)
+        return nonlinear_shift(self.k, self.omega, checks.real_array(a, "a", 0.0))
 
     def Omega(self, sigma):
         """Forcing frequency Ω = ω_n + σ."""
