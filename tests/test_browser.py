@@ -5,6 +5,10 @@ Checks that every image loads, that MathJax typeset the equations (no raw TeX le
 that the paper's equation numbers appear, and saves screenshots under
 ``_build/screenshots/``.  Needs ``/usr/bin/chromium`` (``.ci/run`` installs it) and a
 local MathJax (``npm install --prefix .mathjax mathjax@3.2.2``, also in ``.ci/run``).
+
+The HTML is built from the stored outputs (``execute_notebooks: "off"``, about 30 s instead of
+re-executing every chapter): nbval checks that those outputs reproduce, and the README's build
+command and ``.ci/run`` build the book with every chapter re-executed under ``-W``.
 """
 import functools
 import http.server
@@ -34,15 +38,28 @@ def _require(ok, message):
         pytest.skip(message)
 
 
+def _stored_outputs_config():
+    """The book's _config.yml with execution off (local extensions found from anywhere: their
+    path is resolved against the configuration file's directory)."""
+    text = (ROOT / "_config.yml").read_text()
+    for old, new in (("execute_notebooks: force", 'execute_notebooks: "off"'),
+                     (": book/_ext", f": {ROOT / 'book' / '_ext'}")):
+        assert old in text, f"_config.yml no longer has {old!r}: update tests/test_browser.py"
+        text = text.replace(old, new)
+    return text
+
+
 @pytest.fixture(scope="module")
 def site(tmp_path_factory):
     _require(os.path.exists(CHROMIUM), "headless Chromium is needed: apt-get install chromium")
     _require((ROOT / ".mathjax/node_modules/mathjax/es5/tex-mml-chtml.js").exists(),
              "a local MathJax is needed for offline math: npm install --prefix .mathjax mathjax@3.2.2")
     out = tmp_path_factory.mktemp("book")
+    config = out / "_config.yml"
+    config.write_text(_stored_outputs_config())
     jb = shutil.which("jupyter-book") or os.path.join(os.path.dirname(sys.executable), "jupyter-book")
-    proc = subprocess.run([jb, "build", str(ROOT), "--path-output", str(out), "-W", "--keep-going"],
-                          capture_output=True, text=True, cwd=ROOT)
+    proc = subprocess.run([jb, "build", str(ROOT), "--config", str(config), "--path-output", str(out),
+                           "-W", "--keep-going"], capture_output=True, text=True, cwd=ROOT)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     html = out / "_build" / "html"
     class Quiet(http.server.SimpleHTTPRequestHandler):
