@@ -34,20 +34,12 @@ import numpy as np
 
 from fracpipe import Model, Params, hb
 from fracpipe.simulate import steady_response
+from timing import best_of
 
 BASE = Params(eps=0.005, gamma=1.0, chi=1.0, eta_bar=1.0, beta=0.7, u=2.0, alpha=0.3, xi0=0.5)
 F_P, SIGMA = 150.0, (-0.4, 0.25)
 DS_300 = 1 / 40
 TARGET = 1e-3
-
-
-def timed(fn, repeat=1):
-    best, out = np.inf, None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t0)
-    return out, best
 
 
 def simulate(model, state, settle, steps):
@@ -95,7 +87,7 @@ def bench_pyharm():
     lo, hi = w + SIGMA[0], w + SIGMA[1]
     # fracpipe: its own continuation over the same interval (the first point at lo)
     hb.frequency_response(m1, F_P, SIGMA)                         # warm-up (imports, caches)
-    curve, t_fp = timed(lambda: hb.frequency_response(m1, F_P, SIGMA), repeat=3)
+    curve, t_fp = best_of(lambda: hb.frequency_response(m1, F_P, SIGMA), repeat=3)
     H = max(s.n_harmonics for s in curve.source.states)
     from fracpipe.hb.residual import n_samples
     nti = n_samples(H)
@@ -150,8 +142,8 @@ def main():
     m2 = Model(BASE, n_modes=2)
     hb.frequency_response(m2, F_P, SIGMA)                          # warm-up
     # the default step (ds_max = 1/60) and the coarsest that still gives >= 300 points
-    curve, t_hb = timed(lambda: hb.frequency_response(m2, F_P, SIGMA), repeat=3)
-    coarse, t_coarse = timed(lambda: hb.frequency_response(m2, F_P, SIGMA, ds_max=DS_300), repeat=3)
+    curve, t_hb = best_of(lambda: hb.frequency_response(m2, F_P, SIGMA), repeat=3)
+    coarse, t_coarse = best_of(lambda: hb.frequency_response(m2, F_P, SIGMA, ds_max=DS_300), repeat=3)
     for name, c, t in (("default step", curve, t_hb), (f"ds_max = {DS_300:.4g}", coarse, t_coarse)):
         H = max(s.n_harmonics for s in c.source.states)
         print(f"two-mode primary curve, {name}: {len(c.x)} points, folds at sigma = "

@@ -20,7 +20,6 @@ trapezoidal rule) gets an exact solve of its (linear) implicit equation and
 accuracy at ~5e-6); fodeint is used as documented.  The last line is one JSON object.
 """
 import json
-import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -28,6 +27,7 @@ import pymittagleffler as pml
 
 from fracpipe import Model, Params, integrate
 from fracpipe.simulate.cq import relaxation
+from timing import best_of
 from fracpipe.simulate.gl import gl_weights
 
 LAM, T = 1.0, 1.0
@@ -36,15 +36,6 @@ N_EQ = 2**16
 
 def exact(alpha, t):
     return float(np.real(pml.mittag_leffler(-LAM * t**alpha, alpha, 1.0)))
-
-
-def timed(fn, *a, repeat=1):
-    best = np.inf
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn(*a)
-        best = min(best, time.perf_counter() - t0)
-    return out, best
 
 
 def cq(alpha, N):
@@ -104,7 +95,7 @@ def cq_at_equal_accuracy(alpha, target):
     while hi - lo > 1:
         mid = (lo + hi) // 2
         lo, hi = (lo, mid) if error(cq, alpha, mid) <= target else (mid, hi)
-    _, t = timed(cq, alpha, hi, repeat=7)
+    _, t = best_of(cq, alpha, hi, repeat=7)
     return hi, error(cq, alpha, hi), t
 
 
@@ -116,14 +107,14 @@ def main():
         errs = [error(cq, alpha, N) for N in Ns]
         orders[alpha] = float(-np.polyfit(np.log(Ns), np.log(errs), 1)[0])
         local = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
-        _, t16 = timed(cq, alpha, N_EQ, repeat=3)
+        _, t16 = best_of(cq, alpha, N_EQ, repeat=3)
         rows.append((alpha, "fracpipe CQ", N_EQ, errs[-1], t16, N_EQ, errs[-1], t16, 1.0))
         print(f"alpha={alpha}: CQ errors {' '.join(f'{e:.3e}' for e in errs)}; fitted order {orders[alpha]:.3f}, "
               f"local orders {' '.join(f'{o:.2f}' for o in local)}", flush=True)
         for key, label, fn in (("gl_plain", "plain GL O(N^2)", gl_plain),
                                ("pycaputo", "pycaputo Trapezoidal", pycaputo_trap),
                                ("fodeint", "fodeint", fodeint_euler)):
-            (y, tend), tp = timed(fn, alpha, N_EQ)
+            (y, tend), tp = best_of(fn, alpha, N_EQ)
             ep = abs(y - exact(alpha, tend))
             n_cq, e_cq, t_cq = cq_at_equal_accuracy(alpha, ep)
             speedups[key].append(tp / t_cq)
@@ -136,7 +127,7 @@ def main():
     tN = {}
     for k in (16, 18, 20):
         n = 2**k
-        _, tN[k] = timed(lambda: integrate(m, n * 0.005, 0.005, method="cq", F=10.0, Omega=6.8, max_steps=n + 1), repeat=3)
+        _, tN[k] = best_of(lambda: integrate(m, n * 0.005, 0.005, method="cq", F=10.0, Omega=6.8, max_steps=n + 1), repeat=3)
     growth = max(tN[18] / tN[16], tN[20] / tN[18])
     print()
     print(f"{'alpha':>5s}  {'method':22s} {'N':>7s} {'error':>10s} {'time [s]':>10s}   "

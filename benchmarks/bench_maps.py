@@ -18,23 +18,18 @@ The three HB maps are checked to be identical.  The last line is one JSON object
 """
 import concurrent.futures
 import json
-import time
 
 import numpy as np
 
 from fracpipe import Params, maps
+from timing import best_of
 
 P = Params(alpha=0.3)
 REPEAT = 2
 
 
 def best(fn):
-    t, out = np.inf, None
-    for _ in range(REPEAT):
-        t0 = time.perf_counter()
-        out = fn()
-        t = min(t, time.perf_counter() - t0)
-    return out, t
+    return best_of(fn, repeat=REPEAT)
 
 
 def _warm(_):
