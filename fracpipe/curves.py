@@ -158,7 +158,7 @@ class ResponseCurve:
     a : ndarray
         Amplitude along the curve.
     stable : ndarray of bool
-        Stability of each point.
+        Stability of each point (True only where it is certified stable).
     folds_x, folds_a : ndarray
         Fold (jump) points on the curve.
     name, a_name : str
@@ -166,6 +166,13 @@ class ResponseCurve:
     source : object, optional
         What the curve was computed from (a harmonic-balance curve keeps its
         :class:`~fracpipe.hb.continuation.Branch`, with the periodic states).
+    undetermined : ndarray of bool, optional
+        Points whose stability could not be certified (harmonic balance: an exponent on the
+        imaginary axis, as at a fold; see :func:`fracpipe.hb.floquet`); ``stable`` is False
+        there.  Default: none.
+    breaks : ndarray of int, optional
+        Indices where a new piece of the curve starts (a branch that leaves the window and comes
+        back into it); plotting does not join across them.  Default: one piece.
     """
 
     x: np.ndarray
@@ -176,11 +183,17 @@ class ResponseCurve:
     name: str = "sigma"
     a_name: str = "a"
     source: object = field(default=None, repr=False, compare=False)
+    undetermined: np.ndarray = field(default=None, repr=False)
+    breaks: np.ndarray = field(default_factory=lambda: np.zeros(0, int), repr=False)
 
     def __post_init__(self):
         x, a, st = (np.asarray(v) for v in (self.x, self.a, self.stable))
         if x.ndim != 1 or a.shape != x.shape or st.shape != x.shape:
             raise ValueError(f"x, a and stable must be 1-D of one length; got {x.shape}, {a.shape}, {st.shape}")
+        und = np.zeros(x.shape, bool) if self.undetermined is None else np.asarray(self.undetermined, bool)
+        if und.shape != x.shape:
+            raise ValueError(f"undetermined must have the shape of x, {x.shape}; got {und.shape}")
+        object.__setattr__(self, "undetermined", und)
         if np.shape(self.folds_x) != np.shape(self.folds_a):
             raise ValueError(f"folds_x and folds_a must have one length; got {np.shape(self.folds_x)}, "
                              f"{np.shape(self.folds_a)}")
@@ -198,10 +211,12 @@ class ResponseCurve:
         if self.a.size == 0:
             return
         cut = np.flatnonzero(np.diff(self.stable.astype(int))) + 1
-        starts = np.r_[0, cut]
-        ends = np.r_[cut, self.a.size]
+        brk = np.asarray(self.breaks, int)
+        starts = np.unique(np.r_[0, cut, brk])
+        ends = np.r_[starts[1:], self.a.size]
         for s, e in zip(starts, ends):
-            e2 = min(e + 1, self.a.size)  # overlap one point so the line is continuous
+            # overlap one point so the line is continuous, except across a break
+            e2 = e if e in brk else min(e + 1, self.a.size)
             yield self.x[s:e2], self.a[s:e2], bool(self.stable[s])
 
     def converted(self, xmap, a_scale, name, a_name):
@@ -213,8 +228,10 @@ class ResponseCurve:
     def to_csv(self, path=None, header=None):
         """Write one row per point of the curve, then one per fold: ``name, a_name, stable, point``.
 
-        ``point`` is ``curve`` or ``fold``.  ``path`` and ``header`` as for :meth:`Branches.to_csv`.
+        ``point`` is ``curve`` or ``fold``; ``stable`` is 1 or 0, and empty where the verdict is
+        undetermined and on the fold rows.  ``path`` and ``header`` as for :meth:`Branches.to_csv`.
         """
-        rows = [(float(x), float(a), int(s), "curve") for x, a, s in zip(self.x, self.a, self.stable)]
+        rows = [(float(x), float(a), "" if u else int(s), "curve")
+                for x, a, s, u in zip(self.x, self.a, self.stable, self.undetermined)]
         rows += [(float(x), float(a), "", "fold") for x, a in zip(self.folds_x, self.folds_a)]
         return _write(rows, [self.name, self.a_name, "stable", "point"], path, header)

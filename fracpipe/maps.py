@@ -59,6 +59,10 @@ class Map:
     kind, method : str
     fixed : dict
         Everything held fixed (the other parameters, σ, F̄ or Λ, modes, convention).
+    undetermined : ndarray of int, shape of ``count``
+        Periodic states whose stability could not be certified there (``method="hb"``: a state
+        next to a fold, where a Floquet exponent is zero, or a crossing that could not be
+        solved); they are not in ``count``.  Zero for ``method="mms"``.
     """
 
     count: np.ndarray
@@ -69,6 +73,13 @@ class Map:
     kind: str
     method: str
     fixed: dict = field(default_factory=dict)
+    undetermined: np.ndarray = None
+
+    def __post_init__(self):
+        u = np.zeros_like(np.asarray(self.count, int)) if self.undetermined is None else np.asarray(self.undetermined, int)
+        if u.shape != np.shape(self.count):
+            raise ValueError(f"undetermined must have the shape of count, {np.shape(self.count)}; got {u.shape}")
+        object.__setattr__(self, "undetermined", u)
 
     def fraction(self, n) -> float:
         """Fraction of the grid points with exactly ``n`` stable states."""
@@ -83,10 +94,10 @@ class Map:
         lines = [] if header is None else [f"# {ln}" for ln in str(header).splitlines()]
         lines += [f"# {self.kind} resonance, method={self.method}; fixed: "
                   + ", ".join(f"{k}={v}" for k, v in self.fixed.items()),
-                  f"{self.x_name},{self.y_name},stable_states"]
+                  f"{self.x_name},{self.y_name},stable_states,undetermined"]
         for j, yv in enumerate(self.y):
             for i, xv in enumerate(self.x):
-                lines.append(f"{xv:.10g},{yv:.10g},{int(self.count[j, i])}")
+                lines.append(f"{xv:.10g},{yv:.10g},{int(self.count[j, i])},{int(self.undetermined[j, i])}")
         text = "\n".join(lines) + "\n"
         if path is None:
             return text
@@ -253,13 +264,15 @@ def stable_count(kind, x, y, *, sigma=None, params=None, n_modes=2, method="mms"
             for b in bv]
     out = map_items(_row, rows, executor=executor, progress=progress, desc=f"{kind} map ({method})",
                     label=lambda r: f"{r.y_name}={r.y:.6g}")
-    count = np.array(out, dtype=int).reshape(bv.size, av.size)
+    count = np.array([o[0] for o in out], dtype=int).reshape(bv.size, av.size)
+    undet = np.array([o[1] for o in out], dtype=int).reshape(bv.size, av.size)
     if swap:
-        count = count.T
+        count, undet = count.T, undet.T
     fixed = {k: v for k, v in p.to_dict().items() if k not in axes}
     fixed.update({k: v for k, v in (("sigma", sigma), ("F", F), ("Lambda", Lambda)) if v is not None})
     fixed.update(n_modes=n_modes, mode=mode, convention=conv)
-    return Map(count=count, x=xv, y=yv, x_name=xn, y_name=yn, kind=kind, method=method, fixed=fixed)
+    return Map(count=count, x=xv, y=yv, x_name=xn, y_name=yn, kind=kind, method=method, fixed=fixed,
+               undetermined=undet)
 
 
 def existence_region(x, y, *, method="mms", **kwargs) -> Map:
@@ -285,9 +298,14 @@ def _point_values(row, i):
 
 
 def _row(row: _Row):
+    """(stable counts, undetermined counts) along the row."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")          # ValidityWarnings: the maps go far from the paper's points
-        return _mms_row(row) if row.method == "mms" else _hb_row(row)
+        if row.method == "mms":
+            c = np.asarray(_mms_row(row), int)
+            return c, np.zeros_like(c)
+        st, und = _hb_row(row)
+        return np.asarray(st, int), np.asarray(und, int)
 
 
 def _analysis(row, model, F, Lambda):
@@ -326,27 +344,25 @@ def _mms_row(row):
     return out
 
 
-def _crossings(curve, grid):
-    """Stable states of a continued branch at each grid value: the segments crossing it, each
-    counted with the stability of its end nearer the grid value.  The located folds replace the
-    samples where the branch turns, so that a coarse continuation step does not cut them off."""
-    x, st = np.array(curve.x, float), np.asarray(curve.stable)
-    out = np.zeros(len(grid), int)
-    if x.size < 2:
-        return out
-    turn = np.flatnonzero(np.diff(np.sign(np.diff(x))) != 0) + 1
-    for xf, af in zip(np.atleast_1d(curve.folds_x), np.atleast_1d(curve.folds_a)):
-        if turn.size:
-            k = turn[np.argmin(np.abs(np.asarray(curve.a)[turn] - af))]
-            x[k] = xf
-    lo, hi = np.minimum(x[:-1], x[1:]), np.maximum(x[:-1], x[1:])
-    top = x.max()
+def _crossings(curve, grid, to_param=None):
+    """(stable, undetermined) counts of a continued branch at each grid value: every crossing
+    of the branch is solved at the grid value and takes the verdict of that state itself
+    (:func:`fracpipe.hb.continuation.states_at`); a crossing that cannot be solved or certified
+    counts as undetermined."""
+    from .hb.continuation import states_at
+    stable = np.zeros(len(grid), int)
+    undet = np.zeros(len(grid), int)
+    branch = curve.source
+    if branch is None or len(branch.states) == 0:
+        return stable, undet
     for j, g in enumerate(grid):
-        seg = np.flatnonzero(((lo <= g) & (g < hi)) | ((g == hi) & (hi == top)))
-        for k in seg:
-            near = k if abs(x[k] - g) <= abs(x[k + 1] - g) else k + 1
-            out[j] += bool(st[near])
-    return out
+        value = float(g) if to_param is None else float(to_param(g))
+        for st in states_at(branch, value):
+            if st is None or st.stable is None:
+                undet[j] += 1
+            elif st.stable:
+                stable[j] += 1
+    return stable, undet
 
 
 #: continuation step of the map rows (coarser than a plotted curve: only the crossings count)
@@ -357,7 +373,8 @@ def _hb_row(row):
     from . import hb
     n = row.x.size
     if row.kind == "subharmonic":
-        return [_hb_sub_point(row, i) for i in range(n)]
+        pts = np.array([_hb_sub_point(row, i) for i in range(n)], int).reshape(n, 2)
+        return pts[:, 0], pts[:, 1]
     p, sigma, F, Lambda = _point_values(row, 0)
     # one continuation along the row: in sigma at a fixed force, or in the force at a fixed sigma
     inner = row.x_name == "F" or (row.x_name == "sigma" and F is not None)
@@ -376,18 +393,21 @@ def _hb_row(row):
                 pass
             c = hb.frequency_response(model, F, (row.x.min() - pad, hi), kind=row.kind, mode=row.mode,
                                       ds_max=DS_MAP)
-        else:
-            c = _force_curve(row, model, sigma, float(row.x.max()))
-        return _crossings(c, row.x).tolist()
-    out = []
+            w = float(model.omega[row.mode - 1])
+            to_Omega = hb.KINDS[row.kind][2]
+            return _crossings(c, row.x, lambda g: to_Omega(g, w))
+        c = _force_curve(row, model, sigma, float(row.x.max()))
+        return _crossings(c, row.x)
+    out = np.zeros((2, n), int)
     for i in range(n):
         p, sigma, F, Lambda = _point_values(row, i)
         model = Model(p, n_modes=row.n_modes)
         if F is None:                                     # Λ → the force that produces it here
             F = abs(float(_analysis(row, model, None, Lambda).force(sigma)))
         c = _force_curve(row, model, sigma, F)
-        out.append(int(_crossings(c, np.array([F]))[0]))
-    return out
+        st, und = _crossings(c, np.array([F]))
+        out[:, i] = st[0], und[0]
+    return out[0], out[1]
 
 
 def _force_curve(row, model, sigma, F_top):
@@ -422,12 +442,12 @@ def _hb_sub_point(row, i):
     if F is None:
         F = float(mms.force(sigma))
     W = float(mms.Omega(sigma))
-    harm = hb.solve(model, F, W, period=1)
-    count = int(harm.stable)
+    harm = hb.start_state(model, F, W, period=1)
     a_ref = float(np.abs(harm.harmonics).max())
     a_mms = mms.amplitudes(sigma)[1:]
     guesses = [a * f for a in a_mms[::-1] for f in SUB_FACTORS] + list(a_ref * np.array([0.5, 2.0, 8.0]))
-    return count + sum(1 for s in hb.subharmonic_states(harm, [g for g in guesses if g > 0], row.mode) if s.stable)
+    states = [harm, *hb.subharmonic_states(harm, [g for g in guesses if g > 0], row.mode)]
+    return sum(s.stable is True for s in states), sum(s.stable is None for s in states)
 
 
 #: Ω/3 amplitudes tried around each multiple-scales amplitude (relative)

@@ -14,24 +14,29 @@ solve
     :func:`solve`: one :class:`PeriodicState` by Newton's method, H adaptive, a guess placed on a
     harmonic and the phase found by a scan.
 stability
-    :func:`floquet`: Floquet exponents by Hill's method with the fractional term.
+    :func:`floquet`: Floquet exponents by Hill's method with the fractional term, a certified
+    verdict (True, False, or None when undetermined).
 continuation
-    :func:`continue_curve`: pseudo-arclength continuation in Ω, F̄ or any ``Params`` field, folds.
+    :func:`continue_curve`: pseudo-arclength continuation in Ω, F̄ or any ``Params`` field, folds;
+    :func:`states_at`: the states of a branch at one parameter value, each with its own verdict.
 curves
     :func:`frequency_response`, :func:`force_response` in the book's detunings for the three
-    resonances, :func:`switch_to_subharmonic` and :func:`subharmonic_states`.
+    resonances (every branch crossing the window), :func:`start_state` (Newton's method, or a
+    continuation in F̄ from a weak force), :func:`switch_to_subharmonic` and
+    :func:`subharmonic_states`.
 cli
     ``python -m fracpipe curve … --method hb``.
 
 Caveat: a Caputo system has no exactly periodic solution; the harmonic balance computes the
 periodic limit that the response approaches (with the steady-state derivative of Eq. (29)),
-and Hill's test detects exponential instability of that limit.
+and Hill's test detects exponential instability of that limit: "stable" means that no
+perturbation grows exponentially; decay may be algebraic, as the Caputo memory fades.
 """
-from .continuation import Branch, continue_curve
-from .curves import KINDS, force_response, frequency_response, subharmonic_states, switch_to_subharmonic
+from .continuation import Branch, continue_curve, states_at
+from .curves import KINDS, force_response, frequency_response, start_state, subharmonic_states, switch_to_subharmonic
 from .residual import HBSystem
 from .solve import PeriodicState, solve
 from .stability import Floquet, floquet
 
-__all__ = ["solve", "PeriodicState", "continue_curve", "Branch", "frequency_response", "force_response",
-           "switch_to_subharmonic", "subharmonic_states", "floquet", "Floquet", "HBSystem", "KINDS"]
+__all__ = ["solve", "start_state", "PeriodicState", "continue_curve", "Branch", "states_at", "frequency_response",
+           "force_response", "switch_to_subharmonic", "subharmonic_states", "floquet", "Floquet", "HBSystem", "KINDS"]

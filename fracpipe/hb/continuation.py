@@ -23,11 +23,17 @@ from ..curves import ResponseCurve
 from .residual import HBSystem
 from .solve import HARMONIC_TOL, H_MAX, PeriodicState, _tail, newton
 
-__all__ = ["continue_curve", "Branch"]
+__all__ = ["continue_curve", "Branch", "states_at"]
 
 
 class ContinuationError(ValueError):
     """The continuation could not step on."""
+
+
+#: a corrector that moves farther than this fraction of the step is rejected (the step halved)
+MAX_CORRECTION = 0.5
+#: a step whose tangent turns by more than this angle (cosine) is rejected (the step halved)
+MIN_TURN_COS = float(np.cos(np.radians(30.0)))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -44,6 +50,11 @@ class Branch:
     folds : tuple of PeriodicState
         The states at the folds of the parameter (located to the corrector tolerance).
     stop_reason : str
+    fold_index : tuple of int
+        Fold i lies on the branch between ``states[fold_index[i]]`` and the next state.
+    breaks : tuple of int
+        Where a new piece of the branch starts (a branch cropped to a window that it leaves
+        and re-enters); empty for one continuous piece.
     """
 
     param: str
@@ -51,6 +62,30 @@ class Branch:
     states: tuple
     folds: tuple
     stop_reason: str
+    fold_index: tuple = ()
+    breaks: tuple = ()
+
+    def ordered(self):
+        """The states in the order of the branch with the fold states in their places, and the
+        parameter at each: (states, values, piece), ``piece`` numbering the pieces."""
+        out, vals, piece = [], [], []
+        fold_at = {}
+        for f, j in zip(self.folds, self.fold_index):
+            fold_at.setdefault(j, []).append(f)
+        brk = set(self.breaks)
+        p = 0
+        for i, st in enumerate(self.states):
+            if i in brk:
+                p += 1
+            out.append(st)
+            vals.append(float(self.values[i]))
+            piece.append(p)
+            if i + 1 not in brk:
+                for f in fold_at.get(i, ()):
+                    out.append(f)
+                    vals.append(float(_param_of(f, self.param)))
+                    piece.append(p)
+        return out, np.array(vals), np.array(piece, int)
 
     def curve(self, mode=1, harmonic=1, x=None, name=None) -> ResponseCurve:
         """The amplitude of ``harmonic`` of ``mode`` along the branch as a ResponseCurve.
@@ -59,12 +94,15 @@ class Branch:
         """
         xmap = (lambda v: v) if x is None else x
         a = np.array([s.amplitude(mode, harmonic) for s in self.states])
-        stable = np.array([s.stable for s in self.states])
+        verdict = [s.stable for s in self.states]
+        stable = np.array([v is True for v in verdict], bool)
+        undetermined = np.array([v is None for v in verdict], bool)
         fa = np.array([s.amplitude(mode, harmonic) for s in self.folds])
         fx = np.array([_param_of(s, self.param) for s in self.folds])
         return ResponseCurve(x=np.asarray(xmap(self.values), float), a=a, stable=stable,
                              folds_x=np.asarray(xmap(fx), float) if fx.size else np.zeros(0), folds_a=fa,
-                             name=name or self.param, a_name=f"a{harmonic}")
+                             name=name or self.param, a_name=f"a{harmonic}", undetermined=undetermined,
+                             breaks=np.asarray(self.breaks, int))
 
 
 def _param_of(state, param):
@@ -135,6 +173,68 @@ class _Problem:
         st = PeriodicState(model, float(F), float(Omega), self.period, np.array(x), H, float(res))
         st.__dict__["floquet"] = floquet(st, previous.floquet if previous is not None else None)
         return st
+
+
+def _land(a: PeriodicState, b: PeriodicState, value, param="Omega"):
+    """The state at ``param`` = ``value`` (``"Omega"`` or ``"F"``) on the branch between the
+    consecutive states ``a`` and ``b``: Newton's method at that value from the linear
+    interpolation (in the larger H of the two), with its own Floquet exponents (warm-started
+    from the nearer state); None if Newton's method fails or lands farther from the
+    interpolation than the two states are apart."""
+    from .stability import floquet
+    Ha = max(a.n_harmonics, b.n_harmonics)
+    big = HBSystem(a.model, a.period, Ha)
+    xa, xb = a.system.pad(a.x, big), b.system.pad(b.x, big)
+    pa, pb = _param_of(a, param), _param_of(b, param)
+    frac = float(np.clip((value - pa) / (pb - pa), 0.0, 1.0)) if pb != pa else 0.5
+    x0 = xa + frac * (xb - xa)
+    Omega, F = (value, a.F) if param == "Omega" else (a.Omega, value)
+    try:
+        x, rr, _ = newton(big, x0, Omega, F, 1e-10)
+    except ValueError:
+        return None
+    if np.linalg.norm(x - x0) > max(np.linalg.norm(xb - xa), 1e-12 * np.linalg.norm(x0)):
+        return None
+    st = PeriodicState(a.model, float(F), float(Omega), a.period, x, Ha, float(rr))
+    near = a if frac <= 0.5 else b
+    st.__dict__["floquet"] = floquet(st, near.floquet if near.n_harmonics == Ha else None)
+    return st
+
+
+def states_at(branch, value):
+    """The states of a continued branch at ``value`` of its parameter (Ω or F̄), each solved
+    there with its own Floquet verdict, one per crossing of the branch (fold states in their
+    places); a crossing where Newton's method fails, or two crossings that reach one state,
+    give None in their places (undetermined)."""
+    if not isinstance(branch, Branch):
+        raise ValueError(f"branch must be a fracpipe.hb.Branch, got {type(branch).__name__}")
+    if branch.param not in ("Omega", "F"):
+        raise ValueError(f"states_at takes a branch in Omega or F, not in {branch.param!r}")
+    value = checks.real(value, "value")
+    sts, v, piece = branch.ordered()
+    tol = 1e-12 * max(1.0, abs(value))
+    out = []
+    for i in range(len(sts)):
+        if abs(v[i] - value) <= tol:
+            # a state exactly there (an edge, a fold): once, unless the previous one was too
+            if i == 0 or piece[i - 1] != piece[i] or abs(v[i - 1] - value) > tol:
+                out.append(sts[i])
+            continue
+        if i + 1 < len(sts) and piece[i + 1] == piece[i] and abs(v[i + 1] - value) > tol \
+                and (v[i] - value) * (v[i + 1] - value) < 0:
+            out.append(_land(sts[i], sts[i + 1], value, branch.param))
+    # two crossings that reached one state cannot both be trusted
+    for i in range(len(out)):
+        for j in range(i + 1, len(out)):
+            a, b = out[i], out[j]
+            if a is None or b is None:
+                continue
+            H = max(a.n_harmonics, b.n_harmonics)
+            big = HBSystem(a.model, a.period, H)
+            xa, xb = a.system.pad(a.x, big), b.system.pad(b.x, big)
+            if np.linalg.norm(xa - xb) <= 1e-7 * max(np.linalg.norm(xa), 1e-300):
+                out[i] = out[j] = None
+    return out
 
 
 def _scaled_residual(prob, x, p, H):
@@ -215,7 +315,7 @@ def continue_curve(state: PeriodicState, param="Omega", stop=None, *, ds=None, d
         t = -t
     states = [prob.state(x, p0, H, state.residual)]
     values = [p0]
-    folds = []
+    folds, fold_index = [], []
     p = p0
     reason = "reached stop"
 
@@ -283,8 +383,16 @@ def continue_curve(state: PeriodicState, param="Omega", stop=None, *, ds=None, d
         t_new = tangent(x_new, p_new, t, jac)
         if float(t_new @ t) < 0:
             t_new = -t_new
+        # guards: a corrector that moved far from the predictor, or a tangent that turned
+        # sharply, may have jumped to another branch: halve the step and retry
+        moved = float(np.linalg.norm(z_new - z_pred))
+        turn = float(t_new @ t)
+        if (moved > MAX_CORRECTION * ds or turn < MIN_TURN_COS) and ds > 16 * ds_min:
+            ds *= 0.5
+            continue
         if np.sign(t_new[-1]) != np.sign(t[-1]) and t[-1] != 0:       # a fold between the two points
             folds.append(_locate_fold(prob, correct, tangent, z, t, ds, xs, ps, H))
+            fold_index.append(len(states) - 1)
         z, t, p = z_new, t_new, p_new
         amp = float(np.max(np.abs(x_new)))
         if amp > 2.0 * xs:                       # keep the scaled amplitude of order one
@@ -317,7 +425,8 @@ def continue_curve(state: PeriodicState, param="Omega", stop=None, *, ds=None, d
     if reason not in ("reached stop", "left the bounds"):
         import warnings
         warnings.warn(reason, RuntimeWarning, stacklevel=2)
-    return Branch(param=param, values=np.array(values), states=tuple(states), folds=tuple(folds), stop_reason=reason)
+    return Branch(param=param, values=np.array(values), states=tuple(states), folds=tuple(folds), stop_reason=reason,
+                  fold_index=tuple(fold_index))
 
 
 def _locate_fold(prob, correct, tangent, z, t, ds, xs, ps, H):
@@ -333,8 +442,9 @@ def _locate_fold(prob, correct, tangent, z, t, ds, xs, ps, H):
     a, b = 0.0, ds
     ta = t[-1]
     zb, tb, rb = at(b)
-    if zb is None:
-        return prob.state(z[:-1] * xs, z[-1] * ps, H, 0.0)
+    if zb is None:                    # the last accepted point stands for the fold, with its own residual
+        x0, p0 = z[:-1] * xs, z[-1] * ps
+        return prob.state(x0, p0, H, _scaled_residual(prob, x0, p0, H))
     best = (zb, rb)
     for _ in range(40):
         if tb == ta:

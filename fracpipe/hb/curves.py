@@ -24,7 +24,8 @@ from ..model.galerkin import Model
 from .continuation import continue_curve
 from .solve import PeriodicState, solve
 
-__all__ = ["KINDS", "frequency_response", "force_response", "switch_to_subharmonic", "subharmonic_states"]
+__all__ = ["KINDS", "frequency_response", "force_response", "switch_to_subharmonic", "subharmonic_states",
+           "start_state"]
 
 #: kind -> (period ν, harmonic of Ω/ν that resonates, Ω(σ, ω_n), σ(Ω, ω_n))
 KINDS = {
@@ -93,9 +94,119 @@ def _sigma_curve(branch, kind, mode, w):
     return dataclasses.replace(c, source=branch)
 
 
+def start_state(model: Model, F, Omega, *, period=1, guess=None, mode=1, harmonic=1) -> PeriodicState:
+    """A periodic state at (F̄, Ω) to start a continuation from: :func:`solve`, and where Newton's
+    method fails from the linear response, the continuation in F̄ from a weak force (where the
+    response is linear and Newton converges) up to F̄ at the same Ω."""
+    try:
+        return solve(model, F, Omega, period=period, guess=guess, mode=mode, harmonic=harmonic)
+    except ValueError as first:
+        if guess is not None or F == 0:
+            raise
+        weak = solve(model, 1e-3 * F, Omega, period=period)
+        try:
+            br = continue_curve(weak, "F", F, bounds=(0.0, F) if F > 0 else (F, 0.0), max_points=4000)
+        except ValueError:
+            raise first from None
+        last = br.states[-1]
+        if abs(last.F - F) > 1e-12 * max(1.0, abs(F)):
+            raise first from None
+        return last
+
+
+def _single_valued(model, F, Omega, period, mode, harmonic, a_big):
+    """False when Newton's method from the linear response and from a large amplitude (``a_big``,
+    a scan of phases) reach two different states at (F̄, Ω)."""
+    try:
+        small = solve(model, F, Omega, period=period)
+        big = solve(model, F, Omega, period=period, guess=a_big, mode=mode, harmonic=harmonic)
+    except ValueError:
+        return True
+    a, b = small.amplitude(mode, harmonic), big.amplitude(mode, harmonic)
+    return abs(a - b) <= 1e-6 * max(a, b, 1e-300)
+
+
+def _outside_band(model, F, kind, mode, s0, s1, w):
+    """A detuning at or left of ``s0`` where the response is single-valued: the multiple-scales
+    folds (default convention) say where the band is, and the start is checked by solving from
+    a small and from a large amplitude there (moved further left while they differ)."""
+    period, harmonic, to_Omega, _ = KINDS[kind]
+    from ..mms import primary, superharmonic
+    try:
+        with _quiet():
+            an = primary(model, mode) if kind == "primary" else superharmonic(model, mode, F=F)
+            folds = an.frequency_folds(F)[0] if kind == "primary" else an.frequency_folds()[0]
+            a_top = float(np.max(an.amplitudes(float(np.max(folds)), F) if kind == "primary"
+                                 else an.amplitudes(float(np.max(folds))))) if len(folds) else 0.0
+    except ValueError:
+        folds, a_top = np.zeros(0), 0.0
+    if len(folds) == 0:
+        return s0
+    lo, hi = float(np.min(folds)), float(np.max(folds))
+    margin = 0.5 * (hi - lo) + 0.02 * (s1 - s0) + 1e-6 * max(1.0, abs(w))
+    start = min(s0, lo - margin)
+    for _ in range(6):
+        W = to_Omega(start, w)
+        if W > 0 and _single_valued(model, F, W, period, mode, harmonic, 1.5 * max(a_top, 1e-12)):
+            return start
+        margin *= 2.0
+        start = min(s0, lo - margin)
+    return start
+
+
+class _quiet:
+    def __enter__(self):
+        import warnings
+        self._c = warnings.catch_warnings()
+        self._c.__enter__()
+        warnings.simplefilter("ignore")
+
+    def __exit__(self, *exc):
+        return self._c.__exit__(*exc)
+
+
+def _cropped(branch, lo, hi):
+    """The parts of a continued branch inside [lo, hi] of its parameter Ω, each ending on the
+    window's edge with a state solved there; the pieces are joined with ``breaks`` where a new
+    one starts (a branch started outside the window may leave and re-enter it)."""
+    from .continuation import _land
+    v = branch.values
+    tol = 1e-12 * max(1.0, abs(lo), abs(hi))
+    inside = (v >= lo - tol) & (v <= hi + tol)
+    if inside.all():
+        return branch
+    states, values, breaks, where = [], [], [], {}
+    for i, st in enumerate(branch.states):
+        if i > 0 and inside[i] != inside[i - 1]:
+            edge = lo if min(v[i], v[i - 1]) < lo - tol else hi
+            e = _land(branch.states[i - 1], st, edge, "Omega")
+            if inside[i] and states:
+                breaks.append(len(states))
+            if e is not None:
+                states.append(e)
+                values.append(edge)
+        if inside[i]:
+            where[i] = len(states)
+            states.append(st)
+            values.append(float(v[i]))
+    folds, fidx = [], []
+    for f, j in zip(branch.folds, branch.fold_index):
+        if lo - tol <= f.Omega <= hi + tol and j in where:
+            folds.append(f)
+            fidx.append(where[j])
+    return dataclasses.replace(branch, values=np.array(values), states=tuple(states), folds=tuple(folds),
+                               fold_index=tuple(fidx), breaks=tuple(breaks))
+
+
 def frequency_response(model: Model, F, sigma_range, *, kind="primary", mode=1, ds_max=None,
                        max_points=4000, guess=None) -> ResponseCurve:
     """The exact periodic response at fixed F̄ over ``sigma_range``, through its folds, with stability.
+
+    Every branch that crosses the window is followed: the continuation starts where the
+    response is single-valued (at the window's left edge, or left of it when the
+    multiple-scales band of folds reaches there; the start is checked by solving from a small
+    and a large amplitude), with a continuation in F̄ from a weak force where Newton's method
+    does not converge, and the part inside the window is kept.
 
     Parameters
     ----------
@@ -133,9 +244,15 @@ def frequency_response(model: Model, F, sigma_range, *, kind="primary", mode=1, 
         raise ValueError(f"sigma_range={checks.show(tuple(sigma_range))} reaches Omega <= 0 for the {kind} resonance")
     kw = dict(max_points=max_points) | ({} if ds_max is None else dict(ds_max=ds_max))
     if kind != "subharmonic":
-        start = solve(model, F, W0, period=period)
-        br = continue_curve(start, "Omega", W1, bounds=(W0, W1), **kw)
-        return _sigma_curve(br, kind, mode, w)
+        s_start = _outside_band(model, F, kind, mode, s0, s1, w) if F != 0 else s0
+        Ws = to_Omega(s_start, w)
+        if Ws <= 0:
+            s_start, Ws = s0, W0
+        lo, hi = sorted((Ws, W1))
+        start = start_state(model, F, Ws, period=period)
+        br = continue_curve(start, "Omega", W1, bounds=(lo, hi), **kw)
+        Wlo, Whi = sorted((W0, W1))
+        return _sigma_curve(_cropped(br, Wlo, Whi), kind, mode, w)
     # the subharmonic: switch onto the branch where the multiple-scales analysis has it
     from ..mms import subharmonic
     sb = subharmonic(model, mode, F=F)
@@ -148,13 +265,16 @@ def frequency_response(model: Model, F, sigma_range, *, kind="primary", mode=1, 
     else:
         s_start = 0.5 * (s0 + s1)
     W = to_Omega(s_start, w)
-    st = switch_to_subharmonic(solve(model, F, W, period=1), guess, mode)
+    st = switch_to_subharmonic(start_state(model, F, W, period=1), guess, mode)
     if st.amplitude(mode, 1) <= 1e-8 * max(1.0, guess):
         return ResponseCurve(np.zeros(0), np.zeros(0), np.zeros(0, bool), name="sigma", a_name="a1")
     up = continue_curve(st, "Omega", W1, bounds=(W0, W1), **kw)
     down = continue_curve(st, "Omega", W0, bounds=(W0, W1), **kw)
+    nd = len(down.states)
     joined = dataclasses.replace(up, values=np.r_[down.values[::-1], up.values[1:]],
                                  states=tuple(down.states[::-1]) + up.states[1:], folds=down.folds + up.folds,
+                                 fold_index=tuple(nd - 2 - j for j in down.fold_index)
+                                 + tuple(nd - 1 + j for j in up.fold_index),
                                  stop_reason=f"{down.stop_reason}; {up.stop_reason}")
     return _sigma_curve(joined, kind, mode, w)
 

@@ -60,6 +60,9 @@ def newton(system: HBSystem, x, Omega, F, tol=1e-10, maxiter=40):
             if np.isfinite(rrn) and (rrn < rr or rrn <= tol):
                 break
             t *= 0.5
+        else:                                    # no step lowers the residual: never accept a larger one
+            raise ConvergenceError(f"Newton's method stalled at Omega={Omega:.6g}: no step along the Newton "
+                                   f"direction lowers the scaled residual {rr:.2e}")
         x, r, J, rr = xn, rn, Jn, rrn
     if rr <= tol:
         return x, rr, maxiter
@@ -146,9 +149,11 @@ class PeriodicState:
         return floquet(self)
 
     @property
-    def stable(self) -> bool:
-        """True if every Floquet exponent has a negative real part (Hill's test, see the caveat there)."""
-        return bool(self.floquet.stable)
+    def stable(self):
+        """The certified verdict of :func:`fracpipe.hb.stability.floquet`: True (no Floquet exponent
+        with a positive real part: no perturbation grows exponentially), False (one at least),
+        or None (undetermined, e.g. at a fold; ``floquet.reason`` says why)."""
+        return self.floquet.stable
 
 
 def _solve_adaptive(model, F, Omega, period, x0_complex, H, adaptive, tol, harmonic_tol):

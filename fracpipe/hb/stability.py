@@ -1,103 +1,155 @@
-r"""Stability of a periodic state by Floquet theory in Hill's form, with the fractional term.
+r"""Stability of a periodic state by Floquet theory in Hill's form, with the fractional term, certified.
 
-Linearised about a periodic state ψ*(τ) of base frequency w, the Galerkin ODE reads
+Linearised about a periodic state ψ*(τ) of base frequency w = Ω/ν, the Galerkin ODE reads
 :math:`\delta\ddot\psi + G\delta\dot\psi + C_1\delta\psi + C_3D^\alpha\delta\psi + J(\theta)\delta\psi = 0`,
 J = ∂N/∂ψ(ψ*).  With the Floquet form :math:`\delta\psi = e^{\lambda\tau}\sum_k p_k e^{ik\theta}` and the
 steady-state derivative :math:`D^\alpha e^{s\tau} = s^\alpha e^{s\tau}` (the principal branch), harmonic k
 of the balance is
 
-.. math:: \big[s_k^2I + s_kG + C_1 + C_3s_k^\alpha\big]p_k + \sum_l \hat J_{k-l}\,p_l = 0,
-          \qquad s_k = \lambda + ikw ,
+.. math:: Q(s_k)\,p_k + \sum_l \hat J_{k-l}\,p_l = 0, \qquad
+          Q(s) = s^2I + sG + C_1 + C_3s^\alpha, \qquad s_k = \lambda + ikw ,
 
-a *nonlinear* eigenvalue problem T(λ)p = 0 in the Floquet exponent λ (for α = 1 it is quadratic).
-It is solved in two steps: the fractional term is replaced by its tangent at s = ikw (k ≠ 0)
-and at s = iw/2 (k = 0), which makes T quadratic; its companion eigenvalues whose eigenvectors
-are most concentrated on the central harmonic are the 2N approximate exponents; each is then
-refined by Newton's method on the exact T(λ) (Ruhe's iteration on the eigenpair).  The state is
-stable when every exponent has a negative real part.
+a *nonlinear* eigenvalue problem T(λ)p = 0 in the Floquet exponent λ (quadratic for α = 1).
+Its roots repeat with period iw (λ + iw shifts p by one harmonic), so every exponent has one
+representative in a strip S of height w.  For a state with only odd harmonics (every forced
+response of this cubic model that is not symmetry-broken) J has only even harmonics and Hill's
+problem splits into an even-k and an odd-k part; only the even part is solved, and its roots
+repeat with period 2iw: S then has height 2w and holds each exponent once.
 
-Caveat: a system with a Caputo derivative started at τ = 0 has no exactly periodic solution;
-the harmonic balance computes the periodic limit its response approaches, and this test detects
-exponential instability of that limit.  The algebraically decaying memory of the start is not
-an exponent and is not seen here.
+How the exponents are found (every step is checked, nothing is taken on trust)
+
+1. *Truncation.* The harmonics k of the perturbation run over \|k\| ≤ K, K ≥ H and K ≥ ω_max/w + 3
+   (ω_max the highest natural frequency), so that every root in S has its dominant harmonic
+   well inside the window (an exponent of mode n sits where \|s_k\| ≈ ω_n).  Ĵ_m is exact for
+   \|m\| ≤ 2H and zero beyond (J is quadratic in ψ*).
+2. *Search.* The fractional term is linearised at s = i(y + kw) for several heights y across S,
+   which makes T quadratic; the eigenvalues of each companion matrix near its height are the
+   candidates, and the roots of the previous state of a continuation are candidates too.
+3. *Refinement.* Each candidate is refined by Newton's method on the exact T(λ) (Ruhe's
+   iteration on the eigenpair); only converged roots are kept, brought into S and
+   de-duplicated after refinement.  The strip S is placed with its edges in the largest gap
+   between the roots, so that no root is cut in two by it.
+4. *Certificate.* The number of roots of det T(λ) with Re λ > ε in S is counted independently
+   by the argument principle: the winding of det T around the rectangle [ε, ρ] × S, sampled
+   adaptively until the phase moves by less than π/4 between samples.  ρ is a proven bound:
+   for Re λ ≥ ρ, σ_min(Q(s_k)) > ‖Ĵ‖ for every k, so T(λ) is invertible there.  No branch cut
+   of s^α crosses Re λ > 0.  When the count exceeds the roots found, a contour-integral search
+   (Beyn's method on the same rectangle) looks for the missing ones and the count is redone.
+
+The verdict :attr:`Floquet.stable` is ``True`` (no exponent with Re λ > 0) or ``False`` only when
+the certificate and the refined roots agree and no root lies within ``margin`` of the imaginary
+axis; otherwise it is ``None`` and :attr:`Floquet.reason` says why (at a fold an exponent is
+zero: there the verdict is undetermined by construction).
+
+What "stable" means: no perturbation grows exponentially.  A Caputo system started at τ = 0
+has no exactly periodic solution: the harmonic balance computes the periodic limit that its
+response approaches, and the memory of the start, like any perturbation of a stable state of
+this system, may fade algebraically rather than exponentially.  The algebraic part is no
+Floquet exponent and is not seen here.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
-__all__ = ["Floquet", "floquet"]
+__all__ = ["Floquet", "floquet", "MARGIN"]
+
+#: an exponent with |Re λ| below this (relative to 1 + w) leaves the verdict undetermined
+MARGIN = 1e-8
+#: linearisation heights across the strip
+_N_CENTRES = 4
+#: largest adaptive refinement of one contour segment (segments shrink by 2**depth)
+_MAX_DEPTH = 18
+#: phase change allowed between two contour samples
+_MAX_DPHASE = np.pi / 4
 
 
 @dataclass(frozen=True)
 class Floquet:
-    """Floquet exponents of a periodic state.
+    """Floquet exponents of a periodic state, with a certified verdict.
 
     Attributes
     ----------
-    exponents : ndarray of complex, shape (2N,)
-        λ in the fundamental strip |Im λ| ≤ Ω/(2ν), sorted by decreasing real part; the Floquet
-        multipliers are exp(λ·2πν/Ω).
-    stable : bool
-        All real parts negative.
+    exponents : ndarray of complex
+        The distinct exponents found, one per class modulo iΩ/ν, represented with
+        |Im λ| ≤ Ω/(2ν) and sorted by decreasing real part; the Floquet multipliers are
+        exp(λ·2πν/Ω).  Every exponent with Re λ > 0 is among them when ``stable`` is not None
+        (the certificate counts them); the stable ones listed are those the search found
+        (for a second-order system 2N in all, on the principal branch of s^α).
+    stable : bool or None
+        True: no exponent with Re λ > 0; False: at least one; None: undetermined (``reason``).
+    unstable : int or None
+        The number of exponents with Re λ > 0 counted by the argument principle (None if the
+        count could not be made).
+    reason : str
+        Empty for a certified verdict; otherwise why it is undetermined.
     """
 
     exponents: np.ndarray
-    stable: bool
-    _track: tuple = field(default=None, repr=False, compare=False)   # (k, raw λ, eigenvectors) for warm starts
+    stable: bool | None
+    unstable: int | None = None
+    reason: str = ""
+    _track: tuple = field(default=None, repr=False, compare=False)   # (k, raw roots in S, vectors) for warm starts
 
     @property
     def max_real(self) -> float:
-        return float(np.max(self.exponents.real))
+        """The largest real part among the exponents found."""
+        return float(np.max(self.exponents.real)) if self.exponents.size else -np.inf
+
+    @property
+    def certified(self) -> bool:
+        """True when the verdict is certified (``stable`` is not None)."""
+        return self.stable is not None
 
 
-def _hill_pieces(state):
-    """w, the Fourier coefficients Ĵ_m (m = −2H … 2H) and the model matrices."""
-    sysm = state.system
-    H, N = sysm.H, sysm.N
-    Jt = sysm.tangent_matrix(state.x)                        # (n_t, N, N)
-    nt = Jt.shape[0]
-    Jhat = np.fft.fft(Jt, axis=0) / nt                       # Ĵ_m for m = 0 … n_t − 1 (negative m wrap)
-    m = np.arange(-2 * H, 2 * H + 1)
-    Jm = Jhat[m % nt]                                         # (4H+1, N, N)
-    return state.Omega / state.period, Jm, H, N
+# ---------------------------------------------------------------------- the problem
+@dataclass(frozen=True)
+class _Hill:
+    """T(λ) of one state: the harmonics k, the base frequency, the coupling and the model matrices."""
 
+    k: np.ndarray          # harmonics of the perturbation (step 1, or 2 in the halved problem)
+    w: float               # base frequency Ω/ν
+    height: float          # the period of the roots in λ: w (full) or 2w (halved)
+    J: np.ndarray          # the constant coupling Ĵ_{k−l}, (n, n)
+    model: object
+    N: int
 
-def _blocks(k, w, Jm, N, H):
-    """The constant coupling Ĵ_{k−l} as an (n, n) matrix (Jm holds Ĵ_m for m = −2H … 2H; zero beyond)."""
-    d = k[:, None] - k[None, :]
-    inside = np.abs(d) <= 2 * H
-    J = np.where(inside[:, :, None, None], Jm[np.clip(d + 2 * H, 0, 4 * H)], 0.0)
-    return J.transpose(0, 2, 1, 3).reshape(k.size * N, k.size * N)
+    @property
+    def n(self):
+        return self.k.size * self.N
 
+    @cached_property
+    def index(self):
+        return _block_index(self.k.size, self.N)
 
-def _diag(blocks):
-    """Block-diagonal (..., n, n) matrices from blocks of shape (..., K, N, N)."""
-    *lead, K, N, _ = blocks.shape
-    out = np.zeros((*lead, K, N, K, N), complex)
-    r = np.arange(K)
-    out[..., r, :, r, :] = np.moveaxis(blocks, -3, 0) if lead else blocks
-    return out.reshape(*lead, K * N, K * N)
+    @cached_property
+    def matrices(self):
+        m = self.model
+        return np.diag(m.c1), np.diag(m.c3), np.asarray(m.gyro), np.eye(self.N), m.params.alpha
 
+    def Q(self, s):
+        """Q(s) and Q'(s) for s of shape (...,): shapes (..., N, N) (the model's dynamic stiffness)."""
+        C1, C3, G, I, a = self.matrices
+        s = np.asarray(s, complex)[..., None, None]
+        sa = s**a
+        return s**2 * I + s * G + C1 + C3 * sa, 2 * s * I + G + a * C3 * (sa / s)
 
-def _T(lam, k, w, Jbig, C1, C3, G, alpha):
-    """T(λ) and T'(λ) (module text) for each λ of the array ``lam``: shapes (B, n, n)."""
-    N = C1.shape[0]
-    K = k.size
-    lam = np.atleast_1d(np.asarray(lam, complex))
-    s = (lam[:, None] + 1j * k * w)[:, :, None, None]          # (B, K, 1, 1)
-    I = np.eye(N)
-    sa = s**alpha
-    D = s**2 * I + s * G + C1 + C3 * sa
-    dD = 2 * s * I + G + alpha * C3 * (sa / s)
-    rows, cols = _block_index(K, N)
-    B, n = lam.size, K * N
-    T = np.repeat(Jbig[None], B, axis=0)
-    T[:, rows, cols] += D.reshape(B, -1)
-    dT = np.zeros((B, n, n), complex)
-    dT[:, rows, cols] = dD.reshape(B, -1)
-    return T, dT
+    def T(self, lam, derivative=True):
+        """T(λ) (and T'(λ)) for each λ of the array ``lam``: shapes (B, n, n)."""
+        lam = np.atleast_1d(np.asarray(lam, complex))
+        K, N = self.k.size, self.N
+        D, dD = self.Q(lam[:, None] + 1j * self.k * self.w)          # (B, K, N, N)
+        rows, cols = self.index
+        B = lam.size
+        T = np.repeat(self.J[None].astype(complex), B, axis=0)
+        T[:, rows, cols] += D.reshape(B, -1)
+        if not derivative:
+            return T
+        dT = np.zeros_like(T)
+        dT[:, rows, cols] = dD.reshape(B, -1)
+        return T, dT
 
 
 def _block_index(K, N):
@@ -106,11 +158,41 @@ def _block_index(K, N):
     return (b * N + i).ravel(), (b * N + j).ravel()
 
 
-def _refine(lams, V, k, w, Jbig, C1, C3, G, alpha, newton_steps):
+def _hill(state) -> _Hill:
+    """The Hill problem of ``state``: harmonics, coupling, truncation (module text, step 1)."""
+    model = state.model
+    sysm = state.system
+    H, N = sysm.H, sysm.N
+    w = state.Omega / state.period
+    Jt = sysm.tangent_matrix(state.x)                        # (n_t, N, N)
+    nt = Jt.shape[0]
+    Jhat = np.fft.fft(Jt, axis=0) / nt                       # Ĵ_m for m = 0 … n_t − 1 (negative m wrap)
+    m = np.arange(-2 * H, 2 * H + 1)
+    Jm = Jhat[m % nt]                                         # (4H+1, N, N)
+    w_max = float(np.sqrt(np.max(np.abs(model.c1))))
+    K = max(H, int(np.ceil(w_max / w)) + 3)
+    c = np.abs(state.harmonics)
+    odd = float(np.max(c[0::2])) <= 1e-12 * max(float(np.max(c)), 1e-300)
+    if odd:
+        K = 2 * ((K + 1) // 2)
+        k = np.arange(-K, K + 1, 2)
+    else:
+        k = np.arange(-K, K + 1)
+    d = k[:, None] - k[None, :]
+    inside = np.abs(d) <= 2 * H
+    Jb = np.where(inside[:, :, None, None], Jm[np.clip(d + 2 * H, 0, 4 * H)], 0.0)
+    Jb = Jb.transpose(0, 2, 1, 3).reshape(k.size * N, k.size * N)
+    return _Hill(k=k, w=float(w), height=float(2 * w if odd else w), J=Jb, model=model, N=N)
+
+
+# ---------------------------------------------------------------------- search and refinement
+def _refine(P: _Hill, lams, V, newton_steps):
     """Newton's method on the eigenpairs of the exact T(λ) (Ruhe), all pairs at once: ``lams``
     (B,), eigenvectors the columns of ``V`` (n, B); returns (λ, V, converged (B,))."""
     lams = np.array(lams, complex)
     V = np.array(V, complex)
+    if lams.size == 0:
+        return lams, V, np.zeros(0, bool)
     C = V / np.linalg.norm(V, axis=0)
     V = C.copy()
     done = np.zeros(lams.size, bool)
@@ -119,15 +201,14 @@ def _refine(lams, V, k, w, Jbig, C1, C3, G, alpha, newton_steps):
         act = np.flatnonzero(~done & ~failed)
         if act.size == 0:
             break
-        T, dT = _T(lams[act], k, w, Jbig, C1, C3, G, alpha)
+        T, dT = P.T(lams[act])
         rhs = np.einsum("bij,jb->bi", dT, V[:, act])
         try:
             U = np.linalg.solve(T, rhs[..., None])[..., 0]
         except np.linalg.LinAlgError:
-            failed[act] = True
-            break
+            U = np.stack([np.linalg.lstsq(Tb, rb, rcond=None)[0] for Tb, rb in zip(T, rhs)])
         cu = np.einsum("ib,bi->b", C[:, act].conj(), U)
-        bad = (cu == 0) | ~np.isfinite(cu)
+        bad = (cu == 0) | ~np.isfinite(cu) | ~np.all(np.isfinite(U), axis=1)
         failed[act[bad]] = True
         ok = ~bad
         a, cu, U = act[ok], cu[ok], U[ok]
@@ -136,78 +217,325 @@ def _refine(lams, V, k, w, Jbig, C1, C3, G, alpha, newton_steps):
         V[:, a] = (U / cu[:, None]).T
         # quadratic convergence: after a step of 1e-8 the error is ~1e-16 (relative)
         done[a[np.abs(delta) <= 1e-8 * (1.0 + np.abs(lams[a]))]] = True
+        failed[~np.isfinite(lams)] = True
     return lams, V, done & ~failed
 
 
-def _result(lams, vecs, k, w):
-    strip = lams - 1j * w * np.round(lams.imag / w)          # the representative with |Im λ| <= w/2
-    order = np.lexsort((strip.imag, -strip.real))
-    return Floquet(exponents=strip[order], stable=bool(np.max(strip.real) < 0.0), _track=(k, lams, vecs))
-
-
-def floquet(state, previous=None, newton_steps=30) -> Floquet:
-    """The 2N Floquet exponents of ``state`` (a :class:`~fracpipe.hb.solve.PeriodicState`); module text.
-
-    A state with only odd harmonics (ψ(θ + π) = −ψ(θ), as every forced response of this cubic
-    model that is not symmetry-broken) has a J(θ) with only even harmonics: Hill's problem then
-    splits into an even-k and an odd-k part whose exponents coincide modulo iw, and only the
-    even part (half the size) is solved.
-
-    ``previous``, the Floquet result of a nearby state of the same size (the previous point of
-    a continuation), is used as the start of Newton's method instead of the quadratic
-    eigenvalue problem; when that fails, or two exponents come together (a complex pair
-    becoming real at a fold), the full computation is done.
-    """
-    model = state.model
-    w, Jm, H, N = _hill_pieces(state)
-    alpha = model.params.alpha
-    C1, C3, G = np.diag(model.c1), np.diag(model.c3), np.asarray(model.gyro)
-    c = np.abs(state.harmonics)
-    odd = float(np.max(c[0::2])) <= 1e-12 * max(float(np.max(c)), 1e-300)
-    if odd:
-        K = 2 * ((H + 1) // 2)
-        k = np.arange(-K, K + 1, 2)
-    else:
-        k = np.arange(-H, H + 1)
-    n = N * k.size
-    Jbig = _blocks(k, w, Jm, N, H)
-    if previous is not None and previous._track is not None and np.array_equal(previous._track[0], k):
-        _, lam0, vec0 = previous._track
-        out, vecs, conv = _refine(lam0, vec0, k, w, Jbig, C1, C3, G, alpha, newton_steps)
-        ok = bool(conv.all())
-        strip = out - 1j * w * np.round(out.imag / w)         # copies of one exponent differ by multiples of iw
-        dist = np.abs(strip[:, None] - strip[None, :])
-        gap = float(np.min(dist[~np.eye(out.size, dtype=bool)])) if out.size > 1 else np.inf
-        if ok and gap > 1e-6 * (1.0 + np.max(np.abs(out))):
-            return _result(out, vecs, k, w)
-    # the quadratic problem with the fractional term linearised: λ² I + λ M1 + M0
-    s0 = np.where(k == 0, 0.5j * w, 1j * k * w)[:, None, None]
-    kw = (k * w)[:, None, None]
-    I = np.eye(N)
-    M1 = _diag(2j * kw * I + G + alpha * C3 * s0 ** (alpha - 1.0))
-    frac0 = s0**alpha + alpha * s0 ** (alpha - 1.0) * (1j * kw - s0)
-    M0 = _diag(-(kw**2) * I + 1j * kw * G + C1 + C3 * frac0) + Jbig
+def _linearised(P: _Hill, y):
+    """Eigenpairs of the quadratic problem with s^α linearised at s = i(y + kw) on every block."""
+    N, K, w = P.N, P.k.size, P.w
+    s0 = 1j * (y + P.k * w)
+    s0 = np.where(np.abs(s0) < 1e-3 * w, 1e-3j * w, s0)[:, None, None]      # off the branch point
+    a = P.model.params.alpha
+    m = P.model
+    C1, C3, G, I = np.diag(m.c1), np.diag(m.c3), np.asarray(m.gyro), np.eye(N)
+    # s = λ + ikw; s^α ≈ s0^α + a s0^(α−1)(s − s0): T ≈ λ² I + λ M1 + M0 (block diagonal + J)
+    kw = 1j * (P.k * w)[:, None, None]
+    g = a * s0 ** (a - 1.0)
+    frac0 = s0**a + g * (kw - s0)
+    M1 = _diag(2 * kw * I + G + C3 * g)
+    M0 = _diag(kw**2 * I + kw * G + C1 + C3 * frac0) + P.J
+    n = K * N
     A = np.zeros((2 * n, 2 * n), complex)
     A[:n, n:] = np.eye(n)
     A[n:, :n] = -M0
     A[n:, n:] = -M1
     ev, V = np.linalg.eig(A)
-    P = V[:n]
-    c0 = int(np.flatnonzero(k == 0)[0])
-    centre = np.linalg.norm(P[c0 * N:(c0 + 1) * N], axis=0) ** 2 / np.maximum(np.linalg.norm(P, axis=0) ** 2, 1e-300)
-    # the 2N exponents: the eigenvalues whose vectors sit most on the central harmonic, one per
-    # class modulo iw (two copies of one class, λ and λ + 2iw in the halved problem of a
-    # symmetric state, can both weigh more than another class: keep only distinct classes)
-    order = np.argsort(-centre)
-    picked = []
-    for j in order:
-        strip = ev[j] - 1j * w * np.round(ev[j].imag / w)
-        if all(abs(strip - q) > 1e-7 * (1.0 + abs(strip)) for q, _ in picked):
-            picked.append((strip, j))
-        if len(picked) == 2 * N:
+    return ev, V[:n]
+
+
+def _diag(blocks):
+    """Block-diagonal (n, n) matrix from blocks of shape (K, N, N)."""
+    K, N, _ = blocks.shape
+    out = np.zeros((K, N, K, N), complex)
+    r = np.arange(K)
+    out[r, :, r, :] = blocks
+    return out.reshape(K * N, K * N)
+
+
+def _search(P: _Hill, c0, rho):
+    """Candidates from the linearisations at ``_N_CENTRES`` heights across [c0, c0 + height)."""
+    h = P.height
+    lams, vecs = [], []
+    band = h / _N_CENTRES
+    for j in range(_N_CENTRES):
+        y = c0 + (j + 0.5) * band
+        ev, V = _linearised(P, y)
+        keep = (np.abs(ev.imag - y) <= 0.75 * band) & (ev.real > -rho) & (ev.real < rho)
+        lams.append(ev[keep])
+        vecs.append(V[:, keep])
+    return np.concatenate(lams), np.concatenate(vecs, axis=1)
+
+
+def _distinct(lams, V, tol):
+    """Roots equal to ``tol`` (relative to 1 + |λ|) counted once."""
+    keep = []
+    for i, l in enumerate(lams):
+        if all(abs(l - lams[j]) > tol * (1.0 + abs(l)) for j in keep):
+            keep.append(i)
+    keep = np.array(keep, int)
+    return lams[keep], V[:, keep]
+
+
+def _place(P: _Hill, lams):
+    """The lower edge c of the strip S = [c, c + height), −height < c ≤ 0: the middle of the
+    largest gap between the roots' heights (modulo the height), so that no root sits on an edge."""
+    h = P.height
+    if lams.size == 0:
+        return -0.5 * h
+    y = np.sort(np.mod(lams.imag, h))
+    gaps = np.diff(np.r_[y, y[0] + h])
+    i = int(np.argmax(gaps))
+    mid = float(y[i] + 0.5 * gaps[i])
+    return mid - h * np.ceil(mid / h)
+
+
+def _into(P: _Hill, lams, V, c):
+    """The roots moved into S = [c, c + height) by whole periods, their vectors shifted with
+    them (λ − i·j·height moves p by j blocks; zeros enter at the edge); (λ, V, moved)."""
+    h = P.height
+    j = np.floor((lams.imag - c) / h).astype(int)   # periods above S
+    out = lams - 1j * h * j
+    W = V.copy()
+    K, N = P.k.size, P.N
+    for b in np.flatnonzero(j):
+        blocks = V[:, b].reshape(K, N)
+        new = np.zeros_like(blocks)
+        s = int(j[b])
+        if 0 < s < K:
+            new[s:] = blocks[:-s]
+        elif -K < s < 0:
+            new[:s] = blocks[-s:]
+        W[:, b] = new.ravel()
+    return out, W, j != 0
+
+
+# ---------------------------------------------------------------------- the certificate
+def _rho(P: _Hill):
+    """Re λ ≥ ρ ⇒ T(λ) invertible (module text, step 4)."""
+    m = P.model
+    j = float(np.linalg.norm(P.J, 2))
+    g = float(np.linalg.norm(np.asarray(m.gyro), 2)) + float(np.max(np.abs(m.c3)))
+    c1 = float(np.max(np.abs(m.c1)))
+    # σ_min(Q(s)) ≥ |s|² − |s|(‖G‖ + ‖C3‖) − ‖C1‖ for |s| ≥ 1; bigger than ‖J‖ beyond the root
+    r = 0.5 * (g + np.sqrt(g * g + 4.0 * (c1 + j)))
+    return max(1.0, 1.05 * r + 1e-3)
+
+
+def _phase(P: _Hill, z):
+    """exp(i arg det T(z)) for each z (log-determinant, no overflow)."""
+    sign, _ = np.linalg.slogdet(P.T(z, derivative=False))
+    return sign
+
+
+def _corners(c, h, eps, rho):
+    return np.array([eps + 1j * c, rho + 1j * c, rho + 1j * (c + h), eps + 1j * (c + h)])
+
+
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(8)
+
+
+def _dlogdet(P: _Hill, za, zb, known):
+    """∫ d log f over the straight segments za → zb (arrays), by 8-point Gauss–Legendre, with
+    f(λ) = det T(λ) / Π_j (λ − λ_j) deflated by the ``known`` roots (so that a root found near
+    the contour does not make it hard to integrate): tr(T⁻¹T′) − Σ_j 1/(λ − λ_j)."""
+    mid, half = 0.5 * (za + zb), 0.5 * (zb - za)
+    z = (mid[:, None] + half[:, None] * _GL_X[None]).ravel()
+    T, dT = P.T(z)
+    with np.errstate(all="ignore"):
+        try:
+            g = np.trace(np.linalg.solve(T, dT), axis1=1, axis2=2)
+        except np.linalg.LinAlgError:
+            return np.full(za.shape, np.nan + 0j)
+        g = g - np.sum(1.0 / (z[:, None] - known[None, :]), axis=1)
+    return half * (g.reshape(za.size, _GL_X.size) @ _GL_W)
+
+
+def _winding(P: _Hill, c, eps, rho, known=(), per_edge=1, tol=0.2):
+    """Number of roots of det T in (eps, rho) × (c, c + height) by the argument principle.
+
+    (1/2πi)∮ d log f, f = det T / Π(λ − λ_j) deflated by the ``known`` roots and their copies
+    one period up and down, is integrated by adaptive Gauss–Legendre quadrature (a segment is
+    accepted when it and its two halves agree to ``tol``); each segment's phase change is then
+    taken exactly from f at its ends (the quadrature only picks the multiple of 2π).  The count
+    is that winding plus the known roots inside.  Returns (count, None) or (None, reason)."""
+    h = P.height
+    known = np.asarray(known, complex)
+    known = np.r_[known, known + 1j * h, known - 1j * h]
+    corners = _corners(c, h, eps, rho)
+    t = np.linspace(0.0, 1.0, per_edge + 1)
+    za = np.concatenate([corners[e] + (corners[(e + 1) % 4] - corners[e]) * t[:-1] for e in range(4)])
+    zb = np.concatenate([corners[e] + (corners[(e + 1) % 4] - corners[e]) * t[1:] for e in range(4)])
+    whole = _dlogdet(P, za, zb, known)
+    done_a, done_b, done_I = [], [], []
+    for _ in range(_MAX_DEPTH + 12):
+        zm = 0.5 * (za + zb)
+        halves = _dlogdet(P, np.r_[za, zm], np.r_[zm, zb], known)
+        left, right = halves[:za.size], halves[za.size:]
+        both = left + right
+        if not np.all(np.isfinite(both)):
+            return None, "det T vanishes or is not finite on the certificate's contour"
+        ok = np.abs(both - whole) <= tol
+        done_a.append(za[ok]); done_b.append(zb[ok]); done_I.append(both[ok])
+        bad = ~ok
+        if not bad.any():
             break
-    pick = np.array([j for _, j in picked])
-    lams, vecs = ev[pick], P[:, pick]
-    if alpha != 1.0:
-        lams, vecs, _ = _refine(lams, vecs, k, w, Jbig, C1, C3, G, alpha, newton_steps)
-    return _result(lams, vecs, k, w)
+        za = np.r_[za[bad], zm[bad]]
+        zb = np.r_[zm[bad], zb[bad]]
+        whole = np.r_[left[bad], right[bad]]
+        if za.size > 4096:
+            break
+    else:
+        bad = np.ones(1, bool)
+    if bad.any():
+        return None, "a root of det T lies on the certificate's contour (the quadrature does not converge)"
+    za, zb, I = np.concatenate(done_a), np.concatenate(done_b), np.concatenate(done_I)
+    pab = _phase(P, np.r_[za, zb])
+    with np.errstate(all="ignore"):
+        z2 = np.r_[za, zb]
+        pab = pab * np.exp(-1j * np.sum(np.angle(z2[:, None] - known[None, :]), axis=1))
+    pa, pb = pab[:za.size], pab[za.size:]
+    if not (np.all(np.isfinite(pa)) and np.all(np.isfinite(pb))) or np.any(pa == 0) or np.any(pb == 0):
+        return None, "det T vanishes or is not finite on the certificate's contour"
+    d = np.angle(pb / pa)
+    d = d + 2.0 * np.pi * np.round((I.imag - d) / (2.0 * np.pi))
+    wind = float(np.sum(d)) / (2.0 * np.pi)
+    est = float(np.sum(I.imag)) / (2.0 * np.pi)
+    inside = int(np.sum((known.real > eps) & (known.real < rho) & (known.imag > c) & (known.imag < c + h)))
+    count = int(round(wind))
+    if abs(wind - count) > 1e-6 or abs(est - count) > 0.5:
+        return None, f"the winding number of det T is {est:.3f}, not an integer"
+    if count + inside < 0:
+        return None, f"the argument principle counts {count + inside} roots (a known root is not one)"
+    return count + inside, None
+
+
+def _beyn(P: _Hill, c, eps, rho, n_probe, nodes=64):
+    """Roots of T inside (eps, rho) × (c, c + height) by Beyn's contour-integral method
+    (Gauss–Legendre on each side of the rectangle); candidates (λ, vectors) for Newton."""
+    h = P.height
+    corners = np.array([eps + 1j * c, rho + 1j * c, rho + 1j * (c + h), eps + 1j * (c + h)])
+    x, wt = np.polynomial.legendre.leggauss(nodes)
+    z, dz = [], []
+    for e in range(4):
+        z0, z1 = corners[e], corners[(e + 1) % 4]
+        z.append(0.5 * (z0 + z1) + 0.5 * (z1 - z0) * x)
+        dz.append(0.5 * (z1 - z0) * wt)
+    z, dz = np.concatenate(z), np.concatenate(dz)
+    n = P.n
+    L = int(min(n, max(n_probe, 1)))
+    rng = np.random.default_rng(12345)
+    Vh = rng.standard_normal((n, L)) + 1j * rng.standard_normal((n, L))
+    X = np.linalg.solve(P.T(z, derivative=False), np.broadcast_to(Vh, (z.size, n, L)))
+    A0 = np.einsum("b,bij->ij", dz, X) / (2j * np.pi)
+    A1 = np.einsum("b,bij->ij", dz * z, X) / (2j * np.pi)
+    U, s, Wh = np.linalg.svd(A0, full_matrices=False)
+    r = int(np.sum(s > 1e-10 * max(s[0], 1e-300))) if s.size else 0
+    if r == 0:
+        return np.zeros(0, complex), np.zeros((n, 0), complex)
+    U0, s0, W0 = U[:, :r], s[:r], Wh[:r].conj().T
+    B = U0.conj().T @ A1 @ W0 / s0
+    ev, Y = np.linalg.eig(B)
+    return ev, U0 @ Y
+
+
+# ---------------------------------------------------------------------- the result
+def _reported(P: _Hill, lams):
+    """The exponents for the user: one per class modulo iw, |Im λ| ≤ w/2, sorted."""
+    w = P.w
+    strip = lams - 1j * w * np.round(lams.imag / w)
+    order = np.lexsort((strip.imag, -strip.real))
+    return strip[order]
+
+
+def _verdict(P, lams, count, why, margin):
+    re = lams.real
+    marginal = np.abs(re) <= margin
+    n_up = int(np.sum(re > margin))
+    if marginal.any():
+        return None, (f"an exponent lies within {margin:.1e} of the imaginary axis "
+                      f"(Re λ = {float(re[marginal][0]):.2e}): a fold or a bifurcation")
+    if count is None:
+        return None, why
+    if count != n_up:
+        return None, (f"the argument principle counts {count} exponent(s) with Re λ > 0, "
+                      f"the refined roots {n_up}")
+    return count == 0, ""
+
+
+def floquet(state, previous=None, newton_steps=30) -> Floquet:
+    """The Floquet exponents of ``state`` (a :class:`~fracpipe.hb.solve.PeriodicState`) and a
+    certified verdict (module text).
+
+    Parameters
+    ----------
+    state : PeriodicState
+    previous : Floquet, optional
+        The result of a nearby state (the previous point of a continuation): its roots are
+        refined first; the global search runs when they do not account for every root the
+        certificate counts, or when they do not all converge.
+    newton_steps : int
+        Newton iterations per root.
+
+    Returns
+    -------
+    Floquet
+        ``stable`` True/False when certified, None (with ``reason``) otherwise.
+    """
+    from .solve import PeriodicState
+    from .. import checks
+    if not isinstance(state, PeriodicState):
+        raise ValueError(f"state must be a fracpipe.hb.PeriodicState, got {type(state).__name__}")
+    if previous is not None and not isinstance(previous, Floquet):
+        raise ValueError(f"previous must be a fracpipe.hb.Floquet or None, got {type(previous).__name__}")
+    newton_steps = checks.integer(newton_steps, "newton_steps", 1, 1000)
+    P = _hill(state)
+    rho = _rho(P)
+    margin = MARGIN * (1.0 + P.w)
+    eps = 0.5 * margin
+    tol_same = 1e-6
+
+    def settle(lams, V):
+        lams, V, ok = _refine(P, lams, V, newton_steps)
+        all_ok = bool(ok.all())
+        keep = ok & (lams.real < rho)                # nothing converges beyond ρ; guard anyway
+        lams, V = lams[keep], V[:, keep]
+        c = _place(P, lams)
+        lams, V, moved = _into(P, lams, V, c)
+        if moved.any():                              # a shifted copy is refined again on the truncated T
+            l2, V2, ok2 = _refine(P, lams[moved], V[:, moved], newton_steps)
+            lams[moved], V[:, moved] = l2, V2
+            keep = ~moved
+            keep[moved] = ok2
+            lams, V = lams[keep], V[:, keep]
+            lams, V, _ = _into(P, lams, V, c)
+        lams, V = _distinct(lams, V, tol_same)
+        return lams, V, c, all_ok
+
+    warm = previous is not None and previous._track is not None and np.array_equal(previous._track[0], P.k)
+    lams = V = c = None
+    count = why = None
+    if warm:
+        lams, V, c, all_ok = settle(previous._track[1], previous._track[2])
+        if all_ok and lams.size == previous._track[1].size:
+            count, why = _winding(P, c, eps, rho, lams)
+            if count is None or count != int(np.sum(lams.real > margin)):
+                lams = None                          # fall back to the global search
+        else:
+            lams = None
+    if lams is None:
+        cand, W = _search(P, -0.5 * P.height, rho)
+        if warm:
+            cand = np.r_[cand, previous._track[1]]
+            W = np.concatenate([W, previous._track[2]], axis=1)
+        lams, V, c, _ = settle(cand, W)
+        count, why = _winding(P, c, eps, rho, lams)
+        if count is not None and count > int(np.sum(lams.real > margin)):
+            # the certificate counts more unstable roots than were found: Beyn on the rectangle
+            bl, bV = _beyn(P, c, eps, rho, n_probe=count + 4)
+            lams, V, c2, _ = settle(np.r_[lams, bl], np.concatenate([V, bV], axis=1))
+            if c2 != c:
+                count, why = _winding(P, c2, eps, rho, lams)
+    stable, reason = _verdict(P, lams, count, why, margin)
+    exps = _reported(P, lams)
+    return Floquet(exponents=exps, stable=stable, unstable=count, reason=reason, _track=(P.k, lams, V))

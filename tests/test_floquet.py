@@ -1,0 +1,217 @@
+"""The certified Floquet verdicts of harmonic balance, on the fractional path (alpha < 1).
+
+Independent references: the monodromy matrix of the variational equations at alpha = 1
+(an ODE, integrated with scipy), the growth of a perturbation in a time integration of the
+full fractional model, the sign of the harmonic-balance Jacobian's determinant (it changes
+exactly at the folds, independently of Hill's method), and a brute-force argument-principle
+count with dense phase sampling.
+"""
+import warnings
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from fracpipe import Model, Params, hb, integrate, maps, subharmonic
+from fracpipe.hb import stability
+
+ALPHAS = (0.3, 0.6, 0.9, 0.99, 0.999, 0.9999)
+
+
+def _pair(alpha):
+    """The 1:3 subharmonic saddle (switch at a = 3.28) and the stable state (6.86) of the
+    two-mode model at u = 3, Lambda_1 = 2, sigma = 2."""
+    m = Model(Params(u=3.0, alpha=alpha), n_modes=2)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        sb = subharmonic(m, 1, 2.0)
+        F, W = float(sb.force(2.0)), float(sb.Omega(2.0))
+    harm = hb.solve(m, F, W)
+    return hb.switch_to_subharmonic(harm, 3.28), hb.switch_to_subharmonic(harm, 6.86)
+
+
+def _monodromy_multipliers(state):
+    """Complex Floquet multipliers of an alpha = 1 state from the monodromy matrix."""
+    model = state.model
+    c1, c3, G, K, f = (np.asarray(model.c1), np.asarray(model.c3), np.asarray(model.gyro),
+                       np.asarray(model.cubic), np.asarray(model.force_shape))
+    N, W, F = model.n_modes, state.Omega, state.F
+    T = 2 * np.pi * state.period / W
+
+    def rhs(t, z):
+        q, v, Phi = z[:N], z[N:2 * N], z[2 * N:].reshape(2 * N, 2 * N)
+        acc = F * f * np.cos(W * t) - c1 * q - c3 * v - G @ v - q * (K @ q**2)
+        Jn = np.diag(K @ q**2) + 2 * q[:, None] * K * q[None, :]
+        A = np.block([[np.zeros((N, N)), np.eye(N)], [-np.diag(c1) - Jn, -np.diag(c3) - G]])
+        return np.r_[v, acc, (A @ Phi).ravel()]
+
+    y0, v0 = state.initial_state()
+    r = solve_ivp(rhs, (0, T), np.r_[y0, v0, np.eye(2 * N).ravel()], method="DOP853", rtol=1e-11, atol=1e-13)
+    return np.linalg.eigvals(r.y[2 * N:, -1].reshape(2 * N, 2 * N)), T
+
+
+def _match(a, b):
+    """Largest distance between two sets of complex numbers paired greedily."""
+    a, b = list(a), list(b)
+    worst = 0.0
+    for x in a:
+        j = int(np.argmin([abs(x - y) for y in b]))
+        worst = max(worst, abs(x - b.pop(j)))
+    return worst
+
+
+def test_the_fractional_subharmonic_saddle_is_unstable_at_every_alpha():
+    # the audit's case: at alpha = 0.999 and 0.9999 the saddle was called stable, with the
+    # exponent -0.7498 listed twice; the pair keeps one unstable member at every alpha
+    for al in ALPHAS:
+        lower, upper = _pair(al)
+        assert lower.stable is False and upper.stable is True, al
+        assert lower.floquet.unstable == 1 and upper.floquet.unstable == 0
+        e = lower.floquet.exponents
+        assert np.min(np.abs(e[:, None] - e[None, :])[~np.eye(e.size, dtype=bool)]) > 1e-3
+    lower, _ = _pair(0.999)
+    assert lower.floquet.max_real == pytest.approx(0.4385, abs=2e-4)
+
+
+def test_exponents_are_continuous_in_alpha_and_tend_to_the_monodromy_multipliers():
+    # complex multipliers, not sorted real parts (a result with every multiplier negated would
+    # pass a comparison of real parts)
+    ref = [_monodromy_multipliers(s) for s in _pair(1.0)]
+    prev = None
+    for al in ALPHAS[2:]:
+        pair = _pair(al)
+        mult = [np.exp(s.floquet.exponents * T) for s, (_, T) in zip(pair, ref)]
+        gap = max(_match(mu, r) for mu, (r, _) in zip(mult, ref))
+        if prev is not None:
+            assert gap <= prev + 1e-9          # closer to alpha = 1 as alpha -> 1
+        prev = gap
+    assert prev < 2e-3
+    for s, (r, T) in zip(_pair(1.0), ref):
+        assert _match(np.exp(s.floquet.exponents * T), r) < 1e-6
+
+
+def _deviation(state, t_end, dt, perturbation):
+    y0, v0 = state.initial_state()
+    r = integrate(state.model, t_end, dt, F=state.F, Omega=state.Omega, y0=y0 + perturbation, v0=v0)
+    k = np.arange(state.n_harmonics + 1)
+    ref = np.real(np.exp(1j * np.outer(r.t, k) * state.Omega / state.period) @ state.harmonics)
+    return r.t, np.linalg.norm(r.y[:, 0, :] - ref, axis=1)
+
+
+def test_growth_rate_and_verdicts_against_time_integration():
+    # alpha = 0.999 (the fractional path, with a start transient too small to matter): a 1e-4
+    # perturbation of the saddle grows like exp(Re(lambda) t); on the stable state it decays
+    lower, upper = _pair(0.999)
+    t, d = _deviation(lower, 14.0, 5e-4, np.array([1e-4, 0.0]))
+    sel = (t > 2.0) & (t < 12.0)
+    rate = np.polyfit(t[sel], np.log(d[sel]), 1)[0]
+    assert rate == pytest.approx(lower.floquet.max_real, rel=0.02)
+    t, d = _deviation(upper, 14.0, 5e-4, np.array([1e-4, 0.0]))
+    assert d[-1] < 1e-3 and np.max(d[t > 7.0]) < 2e-4
+    # alpha = 0.6: the Caputo start leaves an algebraic transient, but the verdicts hold: the
+    # run started on the saddle leaves it, the one started on the stable state stays near it
+    lower, upper = _pair(0.6)
+    for st, leaves in ((lower, True), (upper, False)):
+        y0, v0 = st.initial_state()
+        r = integrate(st.model, 60.0, 2e-3, F=st.F, Omega=st.Omega, y0=y0, v0=v0)
+        w = st.Omega / 3
+        last = r.t > 60.0 - 6 * np.pi / w                    # the last three periods of Omega/3
+        a_end = 2 * abs(np.mean(r.y[last, 0, 0] * np.exp(-1j * w * r.t[last])))
+        a = st.amplitude(1, 1)
+        assert (a_end < 0.5 * a) if leaves else (abs(a_end - a) < 0.01 * a), (a, a_end)
+
+
+def _middle(states):
+    """The states between the folds, from the sign of det(dR/dx) of the harmonic balance (it
+    changes exactly at a fold; independent of Hill's method)."""
+    sign = np.array([np.linalg.slogdet(s.system.evaluate(s.x, s.Omega, s.F)[1])[0] for s in states])
+    return sign != sign[0]
+
+
+@pytest.mark.parametrize("alpha, F, window", [(0.6, 600.0, (-0.3, 0.6)), (0.9, 2500.0, (-0.3, 1.0)),
+                                              (0.9999, 4000.0, (-0.3, 1.2))])
+def test_primary_branches_no_repeated_exponent_and_exactly_the_middle_unstable(alpha, F, window):
+    c = hb.frequency_response(Model(Params(alpha=alpha), n_modes=1), F, window)
+    assert c.folds_x.size == 2
+    states = c.source.states
+    for s in states:
+        e = s.floquet.exponents
+        assert e.size == 2 and abs(e[0] - e[1]) > 1e-6
+        assert s.stable is not None
+    mid = _middle(states)
+    assert 10 < mid.sum() < len(states) - 10
+    assert [s.stable is False for s in states] == mid.tolist()
+    # at the folds themselves an exponent is zero: undetermined, with the reason
+    for f in c.source.folds:
+        assert f.stable is None and "imaginary axis" in f.floquet.reason
+        assert f.residual == pytest.approx(float(np.max(np.abs(f.system.residual(f.x, f.Omega, f.F))))
+                                           / f.system.scale(f.x, f.Omega, f.F), rel=1e-6, abs=1e-14)
+
+
+def _brute_count(state):
+    """Roots of det T with Re > eps in the certificate's rectangle, by the phase of det T at
+    80 000 points of the contour (no quadrature, no deflation)."""
+    P = stability._hill(state)
+    rho = stability._rho(P)
+    eps = 0.5 * stability.MARGIN * (1 + P.w)
+    c = stability._place(P, state.floquet._track[1])
+    t = np.linspace(0.0, 4.0, 80001)
+    corners = np.array([eps + 1j * c, rho + 1j * c, rho + 1j * (c + P.height), eps + 1j * (c + P.height),
+                        eps + 1j * c])
+    e = np.minimum(np.floor(t).astype(int), 3)
+    z = corners[e] + (corners[e + 1] - corners[e]) * (t - e)
+    ph = np.concatenate([stability._phase(P, z[i:i + 8000]) for i in range(0, z.size, 8000)])
+    d = np.angle(ph[1:] / ph[:-1])
+    assert np.max(np.abs(d)) < 1.5                    # resolved: no phase step near pi, none hides a turn
+    return int(round(np.sum(d) / (2 * np.pi)))
+
+
+def test_the_certificate_agrees_with_a_dense_count():
+    c = hb.frequency_response(Model(Params(alpha=0.3), n_modes=2), 150.0, (-0.4, 0.25))
+    picks = [c.source.states[i] for i in range(0, len(c.x), 90)]
+    picks += [s for s in c.source.states if s.stable is False][:2] + list(_pair(0.999))
+    assert any(s.stable is False for s in picks) and any(s.stable for s in picks)
+    for s in picks:
+        assert s.floquet.unstable == _brute_count(s) == int(not s.stable)
+        cold = hb.floquet(s)                          # without the warm start: the same verdict
+        assert cold.stable == s.stable and cold.unstable == s.floquet.unstable
+
+
+def test_every_branch_crossing_the_window_is_found():
+    # the window starts inside the hysteresis band (HB folds at 0.20555 and 0.25565): the
+    # upper branch (a ~ 4.5) was missing
+    m = Model(Params(alpha=0.6), n_modes=1)
+    c = hb.frequency_response(m, 600.0, (0.22, 0.30))
+    assert c.x.min() == pytest.approx(0.22) and c.x.max() == pytest.approx(0.30)
+    at = sorted(hb.states_at(c.source, float(c.source.states[0].Omega)), key=lambda s: s.amplitude(1, 1))
+    assert len(at) == 3 and [s.stable for s in at] == [True, False, True]
+    assert at[0].amplitude(1, 1) == pytest.approx(2.008, abs=1e-3) and at[2].amplitude(1, 1) > 4.5
+    assert c.a.max() > 4.5 and c.a[c.x > 0.27].max() < 1.5
+    assert c.folds_x == pytest.approx([0.25565], abs=1e-5) and len(c.breaks) == 1
+    # the map row: 2 inside the band, 1 outside, never 3 next to a fold
+    sig = np.r_[np.linspace(0.22, 0.30, 9), 0.205545 + np.array([-4e-4, -1e-5, 1e-5, 4e-4]),
+                0.255651 + np.array([-4e-4, -1e-5, 1e-5, 4e-4])]
+    mp = maps.stable_count("primary", ("sigma", sig), ("F", [600.0]), params=Params(alpha=0.6), n_modes=1,
+                           method="hb")
+    inside = (sig > 0.205545) & (sig < 0.255651)
+    assert (mp.count[0] + mp.undetermined[0] <= 2).all()
+    assert mp.count[0].tolist() == np.where(inside, 2, 1).tolist()
+
+
+def test_a_start_where_newton_fails_is_reached_by_continuation_in_the_force():
+    m = Model(Params(alpha=1.0), n_modes=2)
+    w = float(m.omega[0])
+    with pytest.raises(ValueError, match="no periodic state"):
+        hb.solve(m, 4000.0, w + 0.2)                  # the plain start fails here
+    st = hb.start_state(m, 4000.0, w + 0.2)
+    assert st.F == 4000.0 and st.residual <= 1e-10
+    c = hb.frequency_response(m, 4000.0, (0.2, 0.9))
+    assert sorted(c.folds_x) == pytest.approx([0.3668, 0.7299], abs=1e-4)
+
+
+def test_floquet_checks_its_input():
+    with pytest.raises(ValueError, match="state"):
+        hb.floquet(None)
+    lower, _ = _pair(1.0)
+    with pytest.raises(ValueError, match="previous"):
+        hb.floquet(lower, previous=3)
