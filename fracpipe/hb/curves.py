@@ -127,9 +127,10 @@ def _single_valued(model, F, Omega, period, mode, harmonic, a_big):
 
 
 def _outside_band(model, F, kind, mode, s0, s1, w):
-    """A detuning at or left of ``s0`` where the response is single-valued: the multiple-scales
-    folds (default convention) say where the band is, and the start is checked by solving from
-    a small and from a large amplitude there (moved further left while they differ)."""
+    """A detuning at or left of ``s0`` where the response is single-valued: ``s0`` itself when it
+    lies left of the multiple-scales band of folds (default convention), otherwise left of the
+    band by half its width; the start is checked by solving from a small and from a large
+    amplitude there, and moved further left while they differ."""
     period, harmonic, to_Omega, _ = KINDS[kind]
     from ..mms import primary, superharmonic
     try:
@@ -144,7 +145,7 @@ def _outside_band(model, F, kind, mode, s0, s1, w):
         return s0
     lo, hi = float(np.min(folds)), float(np.max(folds))
     margin = 0.5 * (hi - lo) + 0.02 * (s1 - s0) + 1e-6 * max(1.0, abs(w))
-    start = min(s0, lo - margin)
+    start = s0 if s0 < lo else lo - margin
     for _ in range(6):
         W = to_Omega(start, w)
         if W > 0 and _single_valued(model, F, W, period, mode, harmonic, 1.5 * max(a_top, 1e-12)):

@@ -73,8 +73,8 @@ class Floquet:
     Attributes
     ----------
     exponents : ndarray of complex
-        The distinct exponents found, one per class modulo iΩ/ν, represented with
-        |Im λ| ≤ Ω/(2ν) and sorted by decreasing real part; the Floquet multipliers are
+        The distinct exponents found, one per class modulo iΩ/ν, represented with their
+        imaginary parts in [−Ω/(2ν), Ω/(2ν)] and sorted by decreasing real part; the multipliers are
         exp(λ·2πν/Ω).  Every exponent with Re λ > 0 is among them when ``stable`` is not None
         (the certificate counts them); the stable ones listed are those the search found
         (for a second-order system 2N in all, on the principal branch of s^α).
