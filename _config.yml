@@ -21,13 +21,35 @@ parse:
 bibtex_bibfiles:
   - references.bib
 
+# The repository the book is published from: a placeholder until it is published (README:
+# "Publish the book"); the launch buttons stay off until this URL is real.
+repository:
+  url: https://github.com/OWNER/fracpipe
+  path_to_book: ""
+  branch: main
+
+launch_buttons:
+  notebook_interface: classic
+  binderhub_url: ""
+  colab_url: ""
+  thebe: false
+
 html:
   use_repository_button: false
   use_issues_button: false
   use_edit_page_button: false
   home_page_in_navbar: true
+  extra_footer: |
+    <p>fracpipe: code under the <a href="https://opensource.org/license/bsd-3-clause">BSD-3-Clause</a>
+    license; the book's text and figures under <a href="https://creativecommons.org/licenses/by/4.0/">CC-BY-4.0</a>.
+    The paper's text is not redistributed; only the parameters of its captions, its equation numbers and
+    short statements of its conclusions are quoted, and no figure of it is copied.</p>
 
+# The PDF (README: "Print the book"): xelatex for the Unicode in the text; the plain Sphinx
+# class, since sphinx-jupyterbook-latex's class needs bbm.sty from a 1.4 GB TeX package
 latex:
+  latex_engine: xelatex
+  use_jupyterbook_latex: false
   latex_documents:
     targetname: fracpipe.tex
 

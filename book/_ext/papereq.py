@@ -54,8 +54,29 @@ def _figures(app, env):
     return []
 
 
+def _latex_tags(app, doctree, docname):
+    """For the PDF: LaTeX numbers equations by its own counter, so each numbered equation is
+    written with ``\\tag{number}`` (amsmath) and its label inside, and references to it print the
+    same number as in the HTML book."""
+    if app.builder.format != "latex":
+        return
+    for node in doctree.findall(nodes.math_block):
+        number, label = node.get("number"), node.get("label")
+        if not number or not label or node.get("nowrap"):
+            continue
+        parts = [p.strip() for p in node.astext().split("\n\n") if p.strip()]
+        body = ("\\begin{split}%s\\end{split}" % parts[0] if len(parts) == 1 else
+                "\\begin{aligned}%s\\end{aligned}" % "\\\\\n".join(parts))
+        tex = ("\\begin{equation}\\tag{%s}\\label{equation:%s:%s}\n%s\n\\end{equation}"
+               % (number, node.get("docname", docname), label, body))
+        node.children = [nodes.Text(tex)]
+        node["nowrap"] = True
+        node["label"] = None
+
+
 def setup(app):
     app.add_config_value("papereq_prefixes", {}, "env")
     app.connect("doctree-read", _number)
+    app.connect("doctree-resolved", _latex_tags)
     app.connect("env-get-updated", _figures, priority=900)  # after Sphinx assigns its numbers
     return {"version": "1.0", "parallel_read_safe": False, "parallel_write_safe": True}
