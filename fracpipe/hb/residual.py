@@ -110,18 +110,10 @@ class HBSystem:
     # ------------------------------------------------------------------ the linear part
     def _L(self, Omega):
         """Complex L_k, k = 1 … H, shape (H, N, N), and the derivative dL_k/dΩ."""
-        m = self.model
         w = Omega / self.period
-        k = np.arange(1, self.H + 1)[:, None, None]
-        kw = k * w
-        alpha = m.params.alpha
-        G = np.asarray(m.gyro)
-        I = np.eye(self.N)
-        c3 = np.diag(m.c3)
-        s = 1j * kw
-        L = -(kw**2) * I + s * G + np.diag(m.c1) + c3 * s**alpha
-        dL = (-2.0 * kw * I + 1j * G + c3 * alpha * s ** (alpha - 1.0) * 1j) * (k / self.period)
-        return L, dL
+        k = np.arange(1, self.H + 1)
+        L, dQ = self.model.dynamic_stiffness(1j * k * w, derivative=True)     # Q(ikw), Q'(ikw)
+        return L, dQ * (1j * k / self.period)[:, None, None]                    # dL/dΩ = Q'(ikw)·ik/ν
 
     def _real(self, L, diag0=None):
         """The real (N·M × N·M) matrix of the blocks L_k on the cos/sin layout (and k = 0)."""

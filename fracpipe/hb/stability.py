@@ -124,17 +124,10 @@ class _Hill:
     def index(self):
         return _block_index(self.k.size, self.N)
 
-    @cached_property
-    def matrices(self):
-        m = self.model
-        return np.diag(m.c1), np.diag(m.c3), np.asarray(m.gyro), np.eye(self.N), m.params.alpha
 
     def Q(self, s):
-        """Q(s) and Q'(s) for s of shape (...,): shapes (..., N, N) (the model's dynamic stiffness)."""
-        C1, C3, G, I, a = self.matrices
-        s = np.asarray(s, complex)[..., None, None]
-        sa = s**a
-        return s**2 * I + s * G + C1 + C3 * sa, 2 * s * I + G + a * C3 * (sa / s)
+        """Q(s) and Q'(s) for s of shape (...,): shapes (..., N, N) (:meth:`Model.dynamic_stiffness`)."""
+        return self.model.dynamic_stiffness(s, derivative=True)
 
     def T(self, lam, derivative=True):
         """T(λ) (and T'(λ)) for each λ of the array ``lam``: shapes (B, n, n)."""
@@ -222,26 +215,27 @@ def _refine(P: _Hill, lams, V, newton_steps):
 
 
 def _linearised(P: _Hill, y):
-    """Eigenpairs of the quadratic problem with s^α linearised at s = i(y + kw) on every block."""
+    """Eigenpairs of T with the fractional term linearised at s0_k = i(y + kw) on every block.
+
+    With λ = iy + δ and s_k − s0_k = δ, the block is exactly Q(s0) + Q′(s0)δ + δ²I except for the
+    fractional term, which this replaces by its tangent: T ≈ δ²I + δ·diag Q′(s0) + diag Q(s0) + Ĵ,
+    a quadratic eigenvalue problem in δ (companion form)."""
     N, K, w = P.N, P.k.size, P.w
     s0 = 1j * (y + P.k * w)
-    s0 = np.where(np.abs(s0) < 1e-3 * w, 1e-3j * w, s0)[:, None, None]      # off the branch point
-    a = P.model.params.alpha
-    m = P.model
-    C1, C3, G, I = np.diag(m.c1), np.diag(m.c3), np.asarray(m.gyro), np.eye(N)
-    # s = λ + ikw; s^α ≈ s0^α + a s0^(α−1)(s − s0): T ≈ λ² I + λ M1 + M0 (block diagonal + J)
-    kw = 1j * (P.k * w)[:, None, None]
-    g = a * s0 ** (a - 1.0)
-    frac0 = s0**a + g * (kw - s0)
-    M1 = _diag(2 * kw * I + G + C3 * g)
-    M0 = _diag(kw**2 * I + kw * G + C1 + C3 * frac0) + P.J
+    s0 = np.where(np.abs(s0) < 1e-3 * w, 1e-3j * w, s0)                   # off the branch point
+    Q0, dQ0 = P.model.dynamic_stiffness(s0, derivative=True)              # (K, N, N)
+    mu = s0 - 1j * P.k * w                                                # λ at δ = 0, per block
+    # one shift for all blocks (δ measured from iy); a block moved off the branch point keeps
+    # its tangent, shifted to iy: Q(s0) + Q′(s0)(iy − mu) is its value there
+    Q0 = Q0 + dQ0 * (1j * y - mu)[:, None, None] + ((1j * y - mu) ** 2)[:, None, None] * np.eye(N)
+    dQ0 = dQ0 + 2.0 * (1j * y - mu)[:, None, None] * np.eye(N)
     n = K * N
     A = np.zeros((2 * n, 2 * n), complex)
     A[:n, n:] = np.eye(n)
-    A[n:, :n] = -M0
-    A[n:, n:] = -M1
+    A[n:, :n] = -(_diag(Q0) + P.J)
+    A[n:, n:] = -_diag(dQ0)
     ev, V = np.linalg.eig(A)
-    return ev, V[:n]
+    return ev + 1j * y, V[:n]
 
 
 def _diag(blocks):

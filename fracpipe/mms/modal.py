@@ -32,7 +32,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..model.fractional import harmonic_factor
 from ..model.galerkin import Model
 
 __all__ = ["Reduction", "reduce", "cubic_harmonic", "hard_harmonic", "secondary_terms"]
@@ -112,12 +111,11 @@ def reduce(model: Model, mode: int, gyroscopic: bool) -> Reduction:
     j = mode - 1
     N = model.n_modes
     w_n = float(model.omega[j])
-    alpha = model.params.alpha
     K = np.asarray(model.cubic)
     if not gyroscopic or N == 1:
         phi = np.zeros(N, complex)
         phi[j] = 1.0
-        return Reduction(mode, w_n, w_n, phi, w_n, complex(model.c3[j] * harmonic_factor(w_n, alpha)),
+        return Reduction(mode, w_n, w_n, phi, w_n, complex(model.fractional_stiffness(1j * w_n)[j, j]),
                          float(3.0 * K[j, j]))
     G = np.asarray(model.gyro)
     A = np.zeros((2 * N, 2 * N))
@@ -136,7 +134,7 @@ def reduce(model: Model, mode: int, gyroscopic: bool) -> Reduction:
         raise ValueError(f"the gyroscopic mode {mode} has no component on phi_{mode}")
     phi = phi / phi[j]
     m_r = np.vdot(phi, (2j * w_t * np.eye(N) + G) @ phi)          # purely imaginary
-    d_r = np.vdot(phi, np.asarray(model.c3) * phi) * harmonic_factor(w_t, alpha)
+    d_r = np.vdot(phi, model.fractional_stiffness(1j * w_t) @ phi)
     return Reduction(mode, w_n, w_t, phi, float(m_r.imag) / 2.0, complex(d_r),
                      float(np.vdot(phi, cubic_harmonic(K, phi)).real))
 
@@ -145,12 +143,7 @@ def hard_operator(model: Model, Omega, modes=None):
     """Q_Ω = C_1 − Ω²I + iΩG + C_3(iΩ)^α for each Ω, shape (B, N, N) (restricted to ``modes``)."""
     Omega = np.atleast_1d(np.asarray(Omega, float))
     idx = np.arange(model.n_modes) if modes is None else np.asarray(modes)
-    c1, c3 = np.asarray(model.c1)[idx], np.asarray(model.c3)[idx]
-    G = np.asarray(model.gyro)[np.ix_(idx, idx)]
-    n = idx.size
-    Q = (np.eye(n) * (c1 - Omega[:, None] ** 2 + c3 * harmonic_factor(Omega, model.params.alpha)[:, None])[:, None, :]
-         + 1j * Omega[:, None, None] * G)
-    return Q
+    return model.dynamic_stiffness(1j * Omega)[:, idx][:, :, idx]
 
 
 def hard_harmonic(Q, K, f0, *, F=None, Lambda=None, mode=None, tol=1e-12, maxiter=60):

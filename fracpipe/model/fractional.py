@@ -77,17 +77,3 @@ def tail_leading(t, alpha, f0=1.0):
     alpha = checks.real(alpha, "alpha", 0.0, 1.0, lo_open=True, hi_open=True)
     f0 = checks.real(f0, "f0")
     return -f0 * t ** (-alpha) / special.gamma(1.0 - alpha)
-
-
-def modal_fractional_terms(c3, omega, alpha):
-    r"""Split :math:`\tfrac12 c_{n3}(i\omega_n)^\alpha` into stiffness and damping parts.
-
-    Returns
-    -------
-    kappa, mu : float
-        :math:`\kappa=\tfrac12 c_{n3}\omega_n^\alpha\cos(\alpha\pi/2)` (frequency shift
-        times ω_n) and :math:`\mu=\tfrac12 c_{n3}\omega_n^\alpha\sin(\alpha\pi/2)`
-        (damping times ω_n), the terms of Eqs. (44)–(47).
-    """
-    z = 0.5 * c3 * harmonic_factor(omega, alpha)
-    return float(np.real(z)), float(np.imag(z))

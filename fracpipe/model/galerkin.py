@@ -190,6 +190,38 @@ class Model:
             out[f"f{n}"] = float(self.force_shape[j])
         return out
 
+    # ------------------------------------------------------------------ the linear operator
+    def fractional_stiffness(self, s):
+        r"""The fractional damping term :math:`C_3 s^\alpha` (Eq. (19)), shape (..., N, N) for ``s``
+        of shape (...,); on the positive imaginary axis s = iω it is :math:`C_3\omega^\alpha
+        e^{i\alpha\pi/2}`, Eq. (29); elsewhere the principal branch (cut on the negative real axis).
+        """
+        s = np.asarray(s, complex)
+        a = self.params.alpha
+        on_axis = (s.real == 0.0) & (s.imag >= 0.0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            sa = np.where(on_axis, np.abs(s) ** a * np.exp(0.5j * np.pi * a), s**a)
+        return sa[..., None, None] * np.diag(self.c3)
+
+    def dynamic_stiffness(self, s, derivative=False):
+        r"""The dynamic stiffness :math:`Q(s) = s^2I + sG + C_1 + C_3s^\alpha` of the linearised
+        Galerkin ODE (Eqs. (15)–(22); ψ = v e^{sτ} solves it where Q(s)v = 0), vectorised over
+        ``s``: shape (..., N, N).  The linear analysis, the modal reduction, the harmonic balance
+        (Q(ikω) on harmonic k) and Hill's method all take it from here.
+
+        With ``derivative=True`` also returns :math:`Q'(s) = 2sI + G + \alpha C_3 s^{\alpha-1}`.
+        """
+        s = np.asarray(s, complex)
+        I = np.eye(self.n_modes)
+        ss = s[..., None, None]
+        frac = self.fractional_stiffness(s)
+        Q = ss * ss * I + ss * self.gyro + np.diag(self.c1) + frac
+        if not derivative:
+            return Q
+        with np.errstate(divide="ignore", invalid="ignore"):
+            dQ = 2.0 * ss * I + self.gyro + self.params.alpha * frac / ss
+        return Q, dQ
+
     # ------------------------------------------------------------------ equations of motion
     def cubic_force(self, psi):
         """Stretching force ψ_j Σ_m K_jm ψ_m² for states ``psi`` of shape (..., N)."""

@@ -63,16 +63,12 @@ def eigenvalues(model: Model, *, tol=1e-13, maxiter=50) -> np.ndarray:
     if alpha == 1.0:
         return s0[np.lexsort((s0.real, s0.imag))]
     out = np.empty_like(s0)
-    C1 = np.diag(model.c1)
-    C3 = np.diag(model.c3)
-    I = np.eye(model.n_modes)
     for i, s in enumerate(s0):
         if abs(s.imag) < 1e-12 and s.real < 0:
             out[i] = s  # on the branch cut: keep the viscous estimate
             continue
         for _ in range(maxiter):
-            Q = s * s * I + s * model.gyro + s**alpha * C3 + C1
-            dQ = 2 * s * I + model.gyro + alpha * s ** (alpha - 1) * C3
+            Q, dQ = model.dynamic_stiffness(s, derivative=True)
             step = 1.0 / np.trace(np.linalg.solve(Q, dQ))
             s = s - step
             if abs(step) <= tol * max(1.0, abs(s)):
