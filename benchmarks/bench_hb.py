@@ -32,7 +32,7 @@ import time
 
 import numpy as np
 
-from fracpipe import Model, Params, hb
+from fracpipe import Model, Params, hb, primary
 from fracpipe.simulate import steady_response
 from timing import best_of
 
@@ -86,8 +86,8 @@ def bench_pyharm():
     c1, c3, K, f = float(m1.c1[0]), float(m1.c3[0]), float(m1.cubic[0, 0]), float(m1.force_shape[0])
     lo, hi = w + SIGMA[0], w + SIGMA[1]
     # fracpipe: its own continuation over the same interval (the first point at lo)
-    hb.frequency_response(m1, F_P, SIGMA)                         # warm-up (imports, caches)
-    curve, t_fp = best_of(lambda: hb.frequency_response(m1, F_P, SIGMA), repeat=3)
+    primary(m1).frequency_response(F_P, SIGMA, method="hb")            # warm-up (imports, caches)
+    curve, t_fp = best_of(lambda: primary(m1).frequency_response(F_P, SIGMA, method="hb"), repeat=3)
     H = max(s.n_harmonics for s in curve.source.states)
     from fracpipe.hb.residual import n_samples
     nti = n_samples(H)
@@ -140,10 +140,10 @@ def bench_pyharm():
 
 def main():
     m2 = Model(BASE, n_modes=2)
-    hb.frequency_response(m2, F_P, SIGMA)                          # warm-up
+    primary(m2).frequency_response(F_P, SIGMA, method="hb")            # warm-up
     # the default step (ds_max = 1/60) and the coarsest that still gives >= 300 points
-    curve, t_hb = best_of(lambda: hb.frequency_response(m2, F_P, SIGMA), repeat=3)
-    coarse, t_coarse = best_of(lambda: hb.frequency_response(m2, F_P, SIGMA, ds_max=DS_300), repeat=3)
+    curve, t_hb = best_of(lambda: primary(m2).frequency_response(F_P, SIGMA, method="hb"), repeat=3)
+    coarse, t_coarse = best_of(lambda: primary(m2).frequency_response(F_P, SIGMA, method="hb", ds_max=DS_300), repeat=3)
     for name, c, t in (("default step", curve, t_hb), (f"ds_max = {DS_300:.4g}", coarse, t_coarse)):
         H = max(s.n_harmonics for s in c.source.states)
         print(f"two-mode primary curve, {name}: {len(c.x)} points, folds at sigma = "

@@ -12,11 +12,17 @@ The parts, in the order a computation goes through them
     :func:`subharmonic`, :func:`free_decay`, the Λ–F̄ link, the conventions
     (:data:`CONVENTIONS`, default ``"gyroscopic"``), :class:`ValidityWarning` and the
     symbolic engine (``fracpipe.mms.symbolic``).
+:mod:`fracpipe.resonances`
+    The table of the three resonances (p:q, period, resonant harmonic, Ω(σ) and σ(Ω)) that
+    every method reads.
 :mod:`fracpipe.hb`
     Harmonic balance: the exact periodic response of the N-mode model, every branch and
-    its stability.
+    its certified stability.
 :mod:`fracpipe.simulate`
     Time integration (:func:`integrate`), steady states and sweeps: the ground truth.
+:mod:`fracpipe.methods`
+    One resonance, three methods: ``.frequency_response(..., method="mms" | "hb" |
+    "simulate")`` and ``.force_response`` on every resonance object, with the same columns.
 :mod:`fracpipe.curves`
     What every analysis returns: :class:`Branches` and :class:`ResponseCurve`, with
     stability and a CSV writer.
@@ -49,7 +55,7 @@ __all__ = [
 ]
 __version__ = "0.2.0"
 
-_LAZY = ("figures", "hb", "maps", "cli", "mms", "model", "simulate", "curves")
+_LAZY = ("figures", "hb", "maps", "cli", "mms", "model", "simulate", "curves", "methods", "resonances")
 
 
 def __getattr__(name):  # the heavier parts load on first use (matplotlib for figures)

@@ -124,13 +124,15 @@ def cmd_curve(ns):
     model = Model(p, n_modes=ns.n_modes)
     kind, vs = ns.kind, ns.vs
     param_vs = vs in PARAM_FLAGS
-    if ns.method == "hb":
-        from .hb.cli import curve as hb_curve
-        b = hb_curve(ns, model, _grid, _param_default)
+    if ns.method != "mms":
+        if ns.convention != DEFAULT:
+            raise CLIError(f"curve: --convention {ns.convention} applies to --method mms only; --method "
+                           f"{ns.method} solves the Galerkin model itself")
+        b = _exact_curve(ns, model)
     elif kind == "primary":
         if vs == "Lambda":
             raise CLIError("curve: --vs Lambda is for the secondary resonances; use --vs F for primary")
-        res = primary(model, ns.mode, ns.convention)
+        res = primary(model, ns.mode, convention=ns.convention)
         F = 10.0 if ns.F is None else ns.F
         if vs == "sigma":
             b = res.branches(_grid(ns, (-0.3, 0.4)), F)
@@ -144,7 +146,7 @@ def cmd_curve(ns):
         make = superharmonic if kind == "superharmonic" else subharmonic
         if ns.F is not None and ns.Lambda is not None:
             raise CLIError("curve: give --Lambda (held fixed) or --F (held fixed), not both")
-        res = make(model, ns.mode, ns.Lambda, ns.convention, F=ns.F)
+        res = make(model, ns.mode, Lambda=ns.Lambda, convention=ns.convention, F=ns.F)
         if vs == "sigma":
             b = res.branches(_grid(ns, (-0.5, 1.0) if kind == "superharmonic" else (-2.5, 5.0)))
         elif vs == "Lambda":
@@ -155,8 +157,9 @@ def cmd_curve(ns):
             b = res.response_vs(vs, _grid(ns, _param_default(vs)), ns.sigma)
         else:
             raise CLIError(f"curve: --vs {vs} is not valid for {kind}: sigma, Lambda, F or a parameter")
-    method = "harmonic balance (exact periodic response)" if ns.method == "hb" else \
-        f"multiple scales, convention {ns.convention}"
+    method = {"hb": "harmonic balance (exact periodic response)",
+              "simulate": "time integration (stable states reached sweeping up and down)"}.get(
+        ns.method, f"multiple scales, convention {ns.convention}")
     header = (f"fracpipe {kind} resonance, mode {ns.mode}, {method}; all quantities dimensionless (Eq. (10)): "
               "a = modal amplitude of psi_n, sigma = detuning, F = force amplitude F-bar, Lambda = hard-excitation "
               "amplitude\nparams: " + ", ".join(f"{k}={getattr(p, k):g}" for k in PARAM_FLAGS))
@@ -165,6 +168,51 @@ def cmd_curve(ns):
         print(f"wrote {ns.csv} ({int(np.isfinite(b.a).sum())} points)")
     else:
         sys.stdout.write(b.to_csv(header=header))
+
+
+def _exact_curve(ns, model):
+    """The curve of ``--method hb`` or ``simulate``: the resonance's own frequency or force
+    response by that method (the same columns for both); the force F̄ drives them, and for the
+    secondary resonances a ``--Lambda`` is turned into F̄ at the middle of the range by the
+    default convention's link."""
+    from .mms import force_from_Lambda, primary, subharmonic, superharmonic
+    from .resonances import RESONANCES
+    kind, vs, meth = ns.kind, ns.vs, ns.method
+    r = RESONANCES[kind]
+    w = float(model.omega[ns.mode - 1]) if model.c1[ns.mode - 1] > 0 else float("nan")
+    n = None if meth == "hb" else ns.n
+    opts = dict(ds_max=1.0 / max(ns.n, 2)) if meth == "hb" else {}
+
+    def force(sigma):
+        if ns.F is not None:
+            return ns.F
+        if kind == "primary":
+            return 10.0
+        return abs(float(force_from_Lambda(model, 1.0 if ns.Lambda is None else ns.Lambda,
+                                           r.Omega(sigma, w), ns.mode)))
+
+    if vs == "sigma":
+        x = _grid(ns, {"primary": (-0.3, 0.4), "superharmonic": (-0.5, 1.0), "subharmonic": (-2.5, 5.0)}[kind])
+        F = force(0.5 * (x[0] + x[-1]))
+        if kind == "primary":
+            return primary(model, ns.mode).frequency_response(F, (x[0], x[-1]), n, method=meth, **opts)
+        make = superharmonic if kind == "superharmonic" else subharmonic
+        return make(model, ns.mode, F=F).frequency_response((x[0], x[-1]), n, method=meth, **opts)
+    if vs == "F":
+        x = _grid(ns, (0.0, 100.0) if kind == "primary" else (0.0, 5000.0))
+        res = primary(model, ns.mode) if kind == "primary" else \
+            (superharmonic if kind == "superharmonic" else subharmonic)(model, ns.mode, F=float(x[-1]))
+        return res.force_response(ns.sigma, float(x[-1]), n, method=meth, **opts)
+    if vs in model.params.to_dict() and meth == "hb":
+        from .hb import continue_curve, solve
+        x = _grid(ns, _param_default(vs))
+        m0 = model.replace(**{vs: float(x[0])})
+        start = solve(m0, force(ns.sigma), r.Omega(ns.sigma, float(m0.omega[ns.mode - 1])), period=r.period)
+        br = continue_curve(start, vs, float(x[-1]), bounds=(float(x[0]), float(x[-1])), ds_max=1.0 / max(ns.n, 2))
+        return br.curve(ns.mode, r.harmonic, name=vs)
+    raise CLIError(f"curve: --vs {vs} is not valid for --method {meth}: sigma, F"
+                   + (" or a parameter" if meth == "hb" else "")
+                   + " (the exact methods are driven by the force F, not by Lambda)")
 
 
 # ------------------------------------------------------------------ simulate
@@ -261,9 +309,11 @@ def build_parser():
     c.add_argument("--Lambda", type=_number, default=None,
                    help="hard-excitation amplitude held fixed (secondary; default 1)")
     c.add_argument("--convention", choices=tuple(CONVENTIONS), default=DEFAULT, help=conv_help)
-    c.add_argument("--method", choices=("mms", "hb"), default="mms",
+    c.add_argument("--method", choices=("mms", "hb", "simulate"), default="mms",
                    help="mms: multiple scales (fast, first order; the default); hb: harmonic balance, the exact "
-                        "periodic response of the Galerkin model with Floquet stability (--convention is ignored)")
+                        "periodic response of the Galerkin model with certified Floquet stability; simulate: the "
+                        "stable states time integration reaches at --n values, sweeping up and down (--convention "
+                        "is for mms only)")
     c.add_argument("--csv", help="write the CSV here instead of standard output (an existing file is overwritten)")
     _add_params(c)
     c.set_defaults(func=cmd_curve)

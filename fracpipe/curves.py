@@ -173,6 +173,9 @@ class ResponseCurve:
     breaks : ndarray of int, optional
         Indices where a new piece of the curve starts (a branch that leaves the window and comes
         back into it); plotting does not join across them.  Default: one piece.
+    extra : dict of str to ndarray, optional
+        Further columns, one value per point (harmonic balance and time integration: the other
+        harmonics and modes, ``a{mode}_{harmonic}``); written by ``to_csv(extra=True)``.
     """
 
     x: np.ndarray
@@ -185,6 +188,7 @@ class ResponseCurve:
     source: object = field(default=None, repr=False, compare=False)
     undetermined: np.ndarray = field(default=None, repr=False)
     breaks: np.ndarray = field(default_factory=lambda: np.zeros(0, int), repr=False)
+    extra: dict = field(default_factory=dict, repr=False, compare=False)
 
     def __post_init__(self):
         x, a, st = (np.asarray(v) for v in (self.x, self.a, self.stable))
@@ -194,6 +198,9 @@ class ResponseCurve:
         if und.shape != x.shape:
             raise ValueError(f"undetermined must have the shape of x, {x.shape}; got {und.shape}")
         object.__setattr__(self, "undetermined", und)
+        for k, v in dict(self.extra).items():
+            if np.shape(v) != x.shape:
+                raise ValueError(f"extra column {k!r} must have the shape of x, {x.shape}; got {np.shape(v)}")
         if np.shape(self.folds_x) != np.shape(self.folds_a):
             raise ValueError(f"folds_x and folds_a must have one length; got {np.shape(self.folds_x)}, "
                              f"{np.shape(self.folds_a)}")
@@ -225,13 +232,17 @@ class ResponseCurve:
         return replace(self, x=np.asarray(xmap(self.x), float), a=self.a * a_scale, folds_x=fx,
                        folds_a=self.folds_a * a_scale, name=name, a_name=a_name)
 
-    def to_csv(self, path=None, header=None):
+    def to_csv(self, path=None, header=None, extra=False):
         """Write one row per point of the curve, then one per fold: ``name, a_name, stable, point``.
 
         ``point`` is ``curve`` or ``fold``; ``stable`` is 1 or 0, and empty where the verdict is
-        undetermined and on the fold rows.  ``path`` and ``header`` as for :meth:`Branches.to_csv`.
+        undetermined and on the fold rows.  The columns are the same whatever the method that
+        computed the curve; ``extra=True`` appends the :attr:`extra` columns (empty on the fold
+        rows).  ``path`` and ``header`` as for :meth:`Branches.to_csv`.
         """
-        rows = [(float(x), float(a), "" if u else int(s), "curve")
-                for x, a, s, u in zip(self.x, self.a, self.stable, self.undetermined)]
-        rows += [(float(x), float(a), "", "fold") for x, a in zip(self.folds_x, self.folds_a)]
-        return _write(rows, [self.name, self.a_name, "stable", "point"], path, header)
+        names = sorted(self.extra) if extra else []
+        cols = [np.asarray(self.extra[k], float) for k in names]
+        rows = [(float(x), float(a), "" if u else int(s), "curve", *(float(c[i]) for c in cols))
+                for i, (x, a, s, u) in enumerate(zip(self.x, self.a, self.stable, self.undetermined))]
+        rows += [(float(x), float(a), "", "fold", *([""] * len(names))) for x, a in zip(self.folds_x, self.folds_a)]
+        return _write(rows, [self.name, self.a_name, "stable", "point", *names], path, header)

@@ -34,10 +34,11 @@ from .curves import writable_path
 from .model.galerkin import Model
 from .model.params import Params
 from .parallel import check_executor, map_items
+from .resonances import NAMES, RESONANCES
 
 __all__ = ["Map", "stable_count", "existence_region", "KINDS", "METHODS"]
 
-KINDS = ("primary", "superharmonic", "subharmonic")
+KINDS = NAMES
 METHODS = ("mms", "hb")
 EXCITATIONS = ("F", "Lambda", "sigma")
 #: the largest map (grid points) accepted without ``max_points``
@@ -311,9 +312,9 @@ def _row(row: _Row):
 def _analysis(row, model, F, Lambda):
     from .mms import primary, subharmonic, superharmonic
     if row.kind == "primary":
-        return primary(model, row.mode, row.convention)
+        return primary(model, row.mode, convention=row.convention)
     make = superharmonic if row.kind == "superharmonic" else subharmonic
-    return make(model, row.mode, None if F is not None else Lambda, row.convention,
+    return make(model, row.mode, Lambda=None if F is not None else Lambda, convention=row.convention,
                 F=F if F is not None else None)
 
 
@@ -344,7 +345,7 @@ def _mms_row(row):
     return out
 
 
-def _crossings(curve, grid, to_param=None):
+def _crossings(branch, grid, to_param=None):
     """(stable, undetermined) counts of a continued branch at each grid value: every crossing
     of the branch is solved at the grid value and takes the verdict of that state itself
     (:func:`fracpipe.hb.continuation.states_at`); a crossing that cannot be solved or certified
@@ -352,7 +353,6 @@ def _crossings(curve, grid, to_param=None):
     from .hb.continuation import states_at
     stable = np.zeros(len(grid), int)
     undet = np.zeros(len(grid), int)
-    branch = curve.source
     if branch is None or len(branch.states) == 0:
         return stable, undet
     for j, g in enumerate(grid):
@@ -370,7 +370,7 @@ DS_MAP = 1 / 30
 
 
 def _hb_row(row):
-    from . import hb
+    from .hb.curves import frequency_branch
     n = row.x.size
     if row.kind == "subharmonic":
         pts = np.array([_hb_sub_point(row, i) for i in range(n)], int).reshape(n, 2)
@@ -391,11 +391,10 @@ def _hb_row(row):
                     hi = max(hi, float(np.max(folds)) + 0.3 * abs(float(np.max(folds)) - row.x.min()) + pad)
             except ValueError:
                 pass
-            c = hb.frequency_response(model, F, (row.x.min() - pad, hi), kind=row.kind, mode=row.mode,
-                                      ds_max=DS_MAP)
+            br = frequency_branch(model, F, (row.x.min() - pad, hi), kind=row.kind, mode=row.mode,
+                                  ds_max=DS_MAP, stability=False)
             w = float(model.omega[row.mode - 1])
-            to_Omega = hb.KINDS[row.kind][2]
-            return _crossings(c, row.x, lambda g: to_Omega(g, w))
+            return _crossings(br, row.x, lambda g: RESONANCES[row.kind].Omega(g, w))
         c = _force_curve(row, model, sigma, float(row.x.max()))
         return _crossings(c, row.x)
     out = np.zeros((2, n), int)
@@ -414,7 +413,7 @@ def _force_curve(row, model, sigma, F_top):
     """The HB response in F̄ at a fixed σ, continued beyond the upper force fold (estimated by the
     MMS, with a margin) so that a branch born inside the window (the upper one, at the lower
     fold) is reached by coming back."""
-    from . import hb
+    from .hb.curves import force_branch
     far = 1.02 * F_top
     try:
         a = _analysis(row, model, None, None if row.kind == "primary" else 1.0)
@@ -428,7 +427,7 @@ def _force_curve(row, model, sigma, F_top):
             far = max(far, 1.3 * float(np.max(folds)))
     except ValueError:
         pass
-    return hb.force_response(model, sigma, far, kind=row.kind, mode=row.mode, ds_max=DS_MAP)
+    return force_branch(model, sigma, far, kind=row.kind, mode=row.mode, ds_max=DS_MAP, stability=False)
 
 
 def _hb_sub_point(row, i):
@@ -442,6 +441,7 @@ def _hb_sub_point(row, i):
     if F is None:
         F = float(mms.force(sigma))
     W = float(mms.Omega(sigma))
+    from . import hb
     harm = hb.start_state(model, F, W, period=1)
     a_ref = float(np.abs(harm.harmonics).max())
     a_mms = mms.amplitudes(sigma)[1:]

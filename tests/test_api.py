@@ -22,9 +22,9 @@ M1 = Model(Params(u=3.0), n_modes=1)
 
 # ---------------------------------------------------------------- conventions
 def _analyses(conv):
-    yield primary(M2, 1, conv)
-    yield superharmonic(M2, 1, 0.5, conv)
-    yield subharmonic(M2, 1, 1.0, conv)
+    yield primary(M2, 1, convention=conv)
+    yield superharmonic(M2, 1, Lambda=0.5, convention=conv)
+    yield subharmonic(M2, 1, Lambda=1.0, convention=conv)
     yield free_decay(M2, 1.0, 1, conv)
 
 
@@ -38,8 +38,8 @@ def test_every_analysis_accepts_every_convention(conv):
 
 @pytest.mark.parametrize("bad", ["printed", "Paper", "", None.__class__, 3, "both"])
 def test_unknown_convention_lists_the_accepted_ones(bad):
-    for make in (lambda c: primary(M2, 1, c), lambda c: superharmonic(M2, 1, 1.0, c),
-                 lambda c: subharmonic(M2, 1, 1.0, c), lambda c: force_from_Lambda(M2, 1.0, 1.2, 1, c),
+    for make in (lambda c: primary(M2, 1, convention=c), lambda c: superharmonic(M2, 1, Lambda=1.0, convention=c),
+                 lambda c: subharmonic(M2, 1, Lambda=1.0, convention=c), lambda c: force_from_Lambda(M2, 1.0, 1.2, 1, c),
                  lambda c: free_decay(M2, 1.0, 1, c)):
         with pytest.raises(ValueError, match="'gyroscopic', 'derived', 'paper'"):
             make(bad)
@@ -47,9 +47,9 @@ def test_unknown_convention_lists_the_accepted_ones(bad):
 
 def test_the_default_is_gyroscopic_everywhere():
     assert fracpipe.DEFAULT == "gyroscopic"
-    assert primary(M2, 1).peak(10.0) == primary(M2, 1, "gyroscopic").peak(10.0)
-    assert superharmonic(M2, 1, 0.5).peak() == superharmonic(M2, 1, 0.5, "gyroscopic").peak()
-    assert subharmonic(M2).existence_sigma() == subharmonic(M2, 1, 1.0, "gyroscopic").existence_sigma()
+    assert primary(M2, 1).peak(10.0) == primary(M2, 1, convention="gyroscopic").peak(10.0)
+    assert superharmonic(M2, 1, Lambda=0.5).peak() == superharmonic(M2, 1, Lambda=0.5, convention="gyroscopic").peak()
+    assert subharmonic(M2).existence_sigma() == subharmonic(M2, 1, Lambda=1.0, convention="gyroscopic").existence_sigma()
     assert force_from_Lambda(M2, 0.5, 1.2) == force_from_Lambda(M2, 0.5, 1.2, 1, "gyroscopic")
     assert Lambda_from_force(M2, 900.0, 1.2) == Lambda_from_force(M2, 900.0, 1.2, 1, "gyroscopic")
     # and it really differs from the paper's ordering on two modes
@@ -65,12 +65,12 @@ def test_the_default_is_gyroscopic_everywhere():
 
 def test_gyroscopic_is_derived_on_one_mode():
     for F, s in ((10.0, 0.02), (60.0, 0.1)):
-        np.testing.assert_allclose(primary(M1, 1).amplitudes(s, F), primary(M1, 1, "derived").amplitudes(s, F),
+        np.testing.assert_allclose(primary(M1, 1).amplitudes(s, F), primary(M1, 1, convention="derived").amplitudes(s, F),
                                    rtol=1e-12)
-    np.testing.assert_allclose(superharmonic(M1, 1, 1.0).peak(), superharmonic(M1, 1, 1.0, "derived").peak(),
+    np.testing.assert_allclose(superharmonic(M1, 1, Lambda=1.0).peak(), superharmonic(M1, 1, Lambda=1.0, convention="derived").peak(),
                                rtol=1e-10)
-    np.testing.assert_allclose(subharmonic(M1, 1, 1.0).existence_point(),
-                               subharmonic(M1, 1, 1.0, "derived").existence_point(), rtol=1e-10)
+    np.testing.assert_allclose(subharmonic(M1, 1, Lambda=1.0).existence_point(),
+                               subharmonic(M1, 1, Lambda=1.0, convention="derived").existence_point(), rtol=1e-10)
 
 
 def test_no_convention_string_is_compared_outside_the_policy():
@@ -98,7 +98,7 @@ def test_default_primary_agrees_with_two_mode_simulation_at_a_held_out_point():
     for s, r in zip(sig, runs):
         a = float(r.amplitude[0, 0])
         for c in CONVENTIONS:
-            amps = primary(m2, 1, c).amplitudes(s, F)
+            amps = primary(m2, 1, convention=c).amplitudes(s, F)
             err[c].append(abs(amps[np.argmin(abs(amps - a))] / a - 1))
     assert max(err["gyroscopic"]) < 0.05          # first-order truncation: 0.1 ... 4.6 %
     assert max(err["derived"]) > 0.15 and max(err["paper"]) > 0.5
@@ -106,22 +106,22 @@ def test_default_primary_agrees_with_two_mode_simulation_at_a_held_out_point():
 
 # ---------------------------------------------------------------- one route per resonance
 def test_fixed_force_and_fixed_Lambda_are_one_route():
-    sh = superharmonic(M2, 1, 0.5)
+    sh = superharmonic(M2, 1, Lambda=0.5)
     for s in (-0.2, -0.1, 0.05):
         F = float(sh.force(s))
         assert float(superharmonic(M2, 1, F=F).Lambda_at(s)) == pytest.approx(0.5, rel=1e-9)
         np.testing.assert_allclose(superharmonic(M2, 1, F=F).amplitudes(s), sh.amplitudes(s), rtol=1e-9)
-    sb = subharmonic(M2, 1, 1.0)
+    sb = subharmonic(M2, 1, Lambda=1.0)
     s = sb.existence_sigma()[0] + 0.5
     np.testing.assert_allclose(subharmonic(M2, 1, F=float(sb.force(s))).amplitudes(s), sb.amplitudes(s), rtol=1e-9)
     with pytest.raises(ValueError, match="not both"):
-        superharmonic(M2, 1, 0.5, F=100.0)
+        superharmonic(M2, 1, Lambda=0.5, F=100.0)
     assert not hasattr(fracpipe.mms, "secondary_gyroscopic")
 
 
 @pytest.mark.parametrize("kind", [superharmonic, subharmonic])
 def test_secondary_results_have_the_same_types(kind):
-    r = kind(M2, 1, 1.0)
+    r = kind(M2, 1, Lambda=1.0)
     s = r.existence_sigma()[0] + 0.5 if kind is subharmonic else r.peak()[0]
     assert isinstance(r.branches(np.linspace(s - 0.2, s + 0.2, 5)), fracpipe.Branches)
     assert isinstance(r.frequency_response((s - 0.3, s + 0.3)), fracpipe.ResponseCurve)
@@ -130,7 +130,7 @@ def test_secondary_results_have_the_same_types(kind):
 
 
 def test_subharmonic_curve_joins_the_branches_at_the_existence_bound():
-    sb = subharmonic(M2, 1, 1.0)
+    sb = subharmonic(M2, 1, Lambda=1.0)
     s_min, a_min = sb.existence_point()
     c = sb.frequency_response((s_min - 0.5, s_min + 3.0))
     assert c.folds_x[0] == pytest.approx(s_min) and c.x.min() == pytest.approx(s_min, abs=1e-9)
@@ -249,15 +249,15 @@ def test_no_validity_warning_at_the_papers_primary_parameters():
 
 
 def test_validity_warnings_name_what_fails():
-    sb = subharmonic(M1, 1, 1.0, "derived")
+    sb = subharmonic(M1, 1, Lambda=1.0, convention="derived")
     with pytest.warns(ValidityWarning, match=r"nonlinear frequency shift 3c_n2 a\^2/\(8 omega_n\^2\) reaches 0\.4"):
         sb.amplitudes(4.0)
     with pytest.warns(ValidityWarning, match="damping mu/omega"):
         primary(Model(Params(eta_bar=40.0, alpha=0.8), n_modes=1), 1)
     with pytest.warns(ValidityWarning, match="stiffness shift"):
-        superharmonic(M1, 1, 2.5)
+        superharmonic(M1, 1, Lambda=2.5)
     with pytest.warns(ValidityWarning, match="hard response"):
-        superharmonic(Model(Params(u=3.0, xi0=0.25, alpha=0.3), n_modes=2), 2, 1.0)
+        superharmonic(Model(Params(u=3.0, xi0=0.25, alpha=0.3), n_modes=2), 2, Lambda=1.0)
 
 
 def test_overdamped_and_negative_frequency_are_refused():
@@ -267,7 +267,7 @@ def test_overdamped_and_negative_frequency_are_refused():
     with pytest.raises(ValueError, match=r"sigma=-5 is outside the valid range \(-3\.59"):
         pr.amplitudes(-5.0, 10.0)
     with pytest.raises(ValueError, match="Omega must be positive"):
-        superharmonic(M1, 1, 1.0).amplitudes(-4.0)
+        superharmonic(M1, 1, Lambda=1.0).amplitudes(-4.0)
 
 
 # ---------------------------------------------------------------- integrate

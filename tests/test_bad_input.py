@@ -27,8 +27,8 @@ P = Params()
 M1 = Model(P, n_modes=1)
 M2 = Model(P, n_modes=2)
 PR = primary(M1, 1)
-SH = superharmonic(M1, 1, 0.5)
-SB = subharmonic(M1, 1, 1.0)
+SH = superharmonic(M1, 1, Lambda=0.5)
+SB = subharmonic(M1, 1, Lambda=1.0)
 NAN, INF = float("nan"), float("inf")
 
 
@@ -86,8 +86,8 @@ API = [
     ("primary-mode-beyond", lambda: primary(M1, 2), "mode"),
     ("primary-mode-float", lambda: primary(M1, 1.5), "mode"),
     ("primary-model-none", lambda: primary(None), "model"),
-    ("primary-convention", lambda: primary(M1, 1, "bogus"), "convention"),
-    ("primary-convention-int", lambda: primary(M1, 1, 3), "convention"),
+    ("primary-convention", lambda: primary(M1, 1, convention="bogus"), "convention"),
+    ("primary-convention-int", lambda: primary(M1, 1, convention=3), "convention"),
     ("fr-n0", lambda: PR.frequency_response(10.0, (-1, 1), n=0), "n"),
     ("fr-n1", lambda: PR.frequency_response(10.0, (-1, 1), n=1), "n"),
     ("fr-n-float", lambda: PR.frequency_response(10.0, (-1, 1), n=10.5), "n"),
@@ -123,10 +123,10 @@ API = [
     ("ffl-omega-nan", lambda: force_from_Lambda(M1, 1.0, NAN), "Omega"),
     ("ffl-paper-at-resonance", lambda: force_from_Lambda(M1, 1.0, float(np.sqrt(M1.c1[0])), 1, "paper"), "Omega"),
     # ---- secondary resonances
-    ("super-Lambda-negative", lambda: superharmonic(M1, 1, -0.5), "Lambda"),
-    ("super-Lambda-nan", lambda: superharmonic(M1, 1, NAN), "Lambda"),
-    ("super-Lambda-bool", lambda: superharmonic(M1, 1, True), "Lambda"),
-    ("super-both", lambda: superharmonic(M1, 1, 0.5, F=100.0), "Lambda"),
+    ("super-Lambda-negative", lambda: superharmonic(M1, 1, Lambda=-0.5), "Lambda"),
+    ("super-Lambda-nan", lambda: superharmonic(M1, 1, Lambda=NAN), "Lambda"),
+    ("super-Lambda-bool", lambda: superharmonic(M1, 1, Lambda=True), "Lambda"),
+    ("super-both", lambda: superharmonic(M1, 1, Lambda=0.5, F=100.0), "Lambda"),
     ("super-neither-is-Lambda-1", lambda: superharmonic(M1, 1).branches(np.array([0.0])), None),
     ("super-F-inf", lambda: superharmonic(M1, 1, F=INF), "F"),
     ("super-sigma-omega-negative", lambda: SH.amplitudes(-10 * SH.omega - 100.0), "sigma"),
@@ -137,7 +137,7 @@ API = [
     ("super-far-detuning", lambda: SH.branches(np.array([-5.0, 0.0, 200.0])), None),
     ("sub-Lambda-zero-valid", lambda: SB.__class__.build(M1, 1, SB.convention, 0.0, None).branches(np.array([0.0, 5.0])),
      None),
-    ("sub-Lambda-negative", lambda: subharmonic(M1, 1, -1.0), "Lambda"),
+    ("sub-Lambda-negative", lambda: subharmonic(M1, 1, Lambda=-1.0), "Lambda"),
     ("sub-sigma-omega-negative", lambda: SB.amplitudes(-1e6), "sigma"),
     ("sub-existence-Lambda-max-neg", lambda: SB.existence_Lambda(0.0, -1.0), "Lambda_max"),
     ("sub-initial-state-a-negative", lambda: SB.initial_state(1.0, -1.0), "a"),
@@ -183,12 +183,12 @@ API = [
     ("hb-n-harmonics", lambda: hb.solve(M1, 10.0, 3.0, n_harmonics=0), "n_harmonics"),
     ("hb-guess-negative", lambda: hb.solve(M1, 10.0, 3.0, guess=-1.0), "guess"),
     ("hb-tol", lambda: hb.solve(M1, 10.0, 3.0, tol=0.0), "tol"),
-    ("hb-kind", lambda: hb.frequency_response(M1, 10.0, (-1, 1), kind="bogus"), "kind"),
-    ("hb-range", lambda: hb.frequency_response(M1, 10.0, (1, -1)), "sigma_range"),
-    ("hb-model", lambda: hb.frequency_response("M1", 10.0, (-1, 1)), "model"),
+    ("hb-kind", lambda: hb.frequency_branch(M1, 10.0, (-1, 1), kind="bogus"), "kind"),
+    ("hb-range", lambda: hb.frequency_branch(M1, 10.0, (1, -1)), "sigma_range"),
+    ("hb-model", lambda: hb.frequency_branch("M1", 10.0, (-1, 1)), "model"),
     ("hb-continue-param", lambda: hb.continue_curve(hb.solve(M1, 10.0, 3.0), "bogus", 4.0), "param"),
     ("hb-continue-state", lambda: hb.continue_curve(None, "Omega", 4.0), "state"),
-    ("hb-force-response-sub", lambda: hb.force_response(M1, 0.0, 10.0, kind="subharmonic"), "subharmonic"),
+    ("hb-force-response-sub", lambda: hb.force_branch(M1, 0.0, 10.0, kind="subharmonic"), "subharmonic"),
     # ---- figures, physical pipe, curves
     ("figure-0", lambda: paper_figure(0), "n"),
     ("figure-27", lambda: paper_figure(27), "n"),

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from fracpipe import Model, Params, hb, integrate, maps, subharmonic
+from fracpipe import Model, Params, hb, integrate, maps, primary, subharmonic
 from fracpipe.hb import stability
 
 ALPHAS = (0.3, 0.6, 0.9, 0.99, 0.999, 0.9999)
@@ -24,7 +24,7 @@ def _pair(alpha):
     m = Model(Params(u=3.0, alpha=alpha), n_modes=2)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        sb = subharmonic(m, 1, 2.0)
+        sb = subharmonic(m, 1, Lambda=2.0)
         F, W = float(sb.force(2.0)), float(sb.Omega(2.0))
     harm = hb.solve(m, F, W)
     return hb.switch_to_subharmonic(harm, 3.28), hb.switch_to_subharmonic(harm, 6.86)
@@ -131,7 +131,7 @@ def _middle(states):
 @pytest.mark.parametrize("alpha, F, window", [(0.6, 600.0, (-0.3, 0.6)), (0.9, 2500.0, (-0.3, 1.0)),
                                               (0.9999, 4000.0, (-0.3, 1.2))])
 def test_primary_branches_no_repeated_exponent_and_exactly_the_middle_unstable(alpha, F, window):
-    c = hb.frequency_response(Model(Params(alpha=alpha), n_modes=1), F, window)
+    c = primary(Model(Params(alpha=alpha), n_modes=1)).frequency_response(F, window, method="hb")
     assert c.folds_x.size == 2
     states = c.source.states
     for s in states:
@@ -167,7 +167,7 @@ def _brute_count(state):
 
 
 def test_the_certificate_agrees_with_a_dense_count():
-    c = hb.frequency_response(Model(Params(alpha=0.3), n_modes=2), 150.0, (-0.4, 0.25))
+    c = primary(Model(Params(alpha=0.3), n_modes=2)).frequency_response(150.0, (-0.4, 0.25), method="hb")
     picks = [c.source.states[i] for i in range(0, len(c.x), 90)]
     picks += [s for s in c.source.states if s.stable is False][:2] + list(_pair(0.999))
     assert any(s.stable is False for s in picks) and any(s.stable for s in picks)
@@ -181,7 +181,7 @@ def test_every_branch_crossing_the_window_is_found():
     # the window starts inside the hysteresis band (HB folds at 0.20555 and 0.25565): the
     # upper branch (a ~ 4.5) was missing
     m = Model(Params(alpha=0.6), n_modes=1)
-    c = hb.frequency_response(m, 600.0, (0.22, 0.30))
+    c = primary(m).frequency_response(600.0, (0.22, 0.30), method="hb")
     assert c.x.min() == pytest.approx(0.22) and c.x.max() == pytest.approx(0.30)
     at = sorted(hb.states_at(c.source, float(c.source.states[0].Omega)), key=lambda s: s.amplitude(1, 1))
     assert len(at) == 3 and [s.stable for s in at] == [True, False, True]
@@ -205,7 +205,7 @@ def test_a_start_where_newton_fails_is_reached_by_continuation_in_the_force():
         hb.solve(m, 4000.0, w + 0.2)                  # the plain start fails here
     st = hb.start_state(m, 4000.0, w + 0.2)
     assert st.F == 4000.0 and st.residual <= 1e-10
-    c = hb.frequency_response(m, 4000.0, (0.2, 0.9))
+    c = primary(m).frequency_response(4000.0, (0.2, 0.9), method="hb")
     assert sorted(c.folds_x) == pytest.approx([0.3668, 0.7299], abs=1e-4)
 
 

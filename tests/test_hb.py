@@ -83,7 +83,7 @@ def test_a_guess_selects_the_branch():
 def test_frequency_response_folds_and_stability_segments():
     m = Model(Params(alpha=0.3), n_modes=2)
     pg = primary(m, 1)
-    c = hb.frequency_response(m, 200.0, (-0.4, 0.4))
+    c = pg.frequency_response(200.0, (-0.4, 0.4), method="hb")
     assert c.folds_x.size == 2
     np.testing.assert_allclose(np.sort(c.folds_x), pg.frequency_folds(200.0)[0], atol=0.012)
     segs = [st for _, _, st in c.segments()]
@@ -118,10 +118,10 @@ def test_subharmonic_fold_tends_to_the_mms_bound_as_eps_vanishes():
     errs = []
     for eps in (0.005, 0.0025, 0.00125):
         m = Model(Params(u=3.0, eps=eps), n_modes=1)
-        sb = subharmonic(m, 1, 1.0)
+        sb = subharmonic(m, 1, Lambda=1.0)
         s0 = sb.existence_sigma()[0]
         F = float(sb.force(s0 + 0.3))
-        c = hb.frequency_response(m, F, (s0 - 1.0, s0 + 1.5), kind="subharmonic")
+        c = subharmonic(m, F=F).frequency_response((s0 - 1.0, s0 + 1.5), method="hb")
         assert c.folds_x.size == 1
         errs.append(abs(c.folds_x[0] - subharmonic(m, 1, F=F).existence_sigma()[0]) / abs(s0))
     assert errs[0] > errs[1] > errs[2]
@@ -134,7 +134,8 @@ def test_mms_error_is_first_order_in_eps():
         m = Model(Params(eps=eps, alpha=0.5), n_modes=1)
         pr = primary(m, 1)
         s_pk, a_pk = pr.peak(100.0)
-        c = hb.frequency_response(m, 100.0, (s_pk - 0.1 * eps / 0.005, s_pk + 0.1 * eps / 0.005), ds_max=1 / 400)
+        c = pr.frequency_response(100.0, (s_pk - 0.1 * eps / 0.005, s_pk + 0.1 * eps / 0.005), method="hb",
+                                  ds_max=1 / 400)
         errs.append(abs(a_pk / c.peak[1] - 1))
     assert errs[0] / errs[1] == pytest.approx(2.0, rel=0.15) and errs[1] / errs[2] == pytest.approx(2.0, rel=0.15)
 
@@ -185,8 +186,8 @@ def test_continuation_in_a_parameter_and_in_force():
     (lambda m: hb.solve(m, 10.0, 6.0, guess=-1.0), "guess=-1 is outside"),
     (lambda m: hb.solve("pipe", 10.0, 6.0), "model must be a fracpipe.Model"),
     (lambda m: hb.solve(Model(Params(u=3.4)), 10.0, 6.0), "u_cr1"),
-    (lambda m: hb.frequency_response(m, 10.0, (0.2, 0.1)), "must be increasing"),
-    (lambda m: hb.frequency_response(m, 10.0, (-0.2, 0.1), kind="quasi"), "kind='quasi' is not valid"),
+    (lambda m: primary(m).frequency_response(10.0, (0.2, 0.1), method="hb"), "must be increasing"),
+    (lambda m: hb.frequency_branch(m, 10.0, (-0.2, 0.1), kind="quasi"), "kind='quasi' is not valid"),
     (lambda m: hb.continue_curve(hb.solve(m, 10.0, 6.0), "zeta", 1.0), "param='zeta' is not valid"),
     (lambda m: hb.solve(m, 1e9, 6.9, n_harmonics=1, tol=1e-14), "Omega=6.9"),
 ])
@@ -226,7 +227,7 @@ def _alpha1_subharmonic_pair():
     m = Model(Params(u=3.0, alpha=1.0), n_modes=2)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        sb = subharmonic(m, 1, 2.0)
+        sb = subharmonic(m, 1, Lambda=2.0)
         F, W = float(sb.force(2.0)), float(sb.Omega(2.0))
     return sb, hb.solve(m, F, W)
 
@@ -265,3 +266,13 @@ def test_subharmonic_states_finds_both_branches_once_each_in_order():
             hb.subharmonic_states(harm, bad)
     with pytest.raises(ValueError, match="period-1"):
         hb.subharmonic_states(states[0], [1.0])
+
+
+def test_the_old_curve_functions_are_deprecated_aliases():
+    m = Model(Params(alpha=0.5), n_modes=1)
+    with pytest.warns(DeprecationWarning, match="method='hb'"):
+        old = hb.frequency_response(m, 100.0, (-0.2, 0.1))
+    new = primary(m).frequency_response(100.0, (-0.2, 0.1), method="hb")
+    np.testing.assert_array_equal(old.a, new.a)
+    with pytest.warns(DeprecationWarning):
+        hb.force_response(m, 0.0, 50.0)

@@ -124,7 +124,7 @@ def test_gyroscopic_primary_agrees_with_two_mode_simulation():
     from fracpipe import primary
     from fracpipe.simulate import sweep
     m2 = Model(Params(alpha=0.5), n_modes=2)
-    pg = primary(m2, 1, "gyroscopic")
+    pg = primary(m2, 1, convention="gyroscopic")
     s_pk, a_pk = pg.peak(10.0)
     sig = s_pk + np.array([-0.02, 0.0, 0.02])
     runs = sweep(m2, 10.0, float(m2.omega[0]) + sig, settle_periods=300, measure_periods=20)
@@ -133,8 +133,8 @@ def test_gyroscopic_primary_agrees_with_two_mode_simulation():
     np.testing.assert_allclose(a_mms, a_sim, rtol=0.02)
     assert np.argmax(a_sim) == 1  # the simulated peak sits where the gyroscopic analysis puts it
     # the paper's ordering misplaces it by the gyroscopic frequency shift
-    pd = primary(m2, 1, "derived")
+    pd = primary(m2, 1, convention="derived")
     assert abs(pd.peak(10.0)[0] - s_pk) > 0.1
     # and on one mode the two coincide
     m1 = Model(Params(alpha=0.5), n_modes=1)
-    assert primary(m1, 1, "gyroscopic").peak(10.0) == pytest.approx(primary(m1, 1, "derived").peak(10.0))
+    assert primary(m1, 1, convention="gyroscopic").peak(10.0) == pytest.approx(primary(m1, 1, convention="derived").peak(10.0))

@@ -49,7 +49,7 @@ def test_subharmonic_existence_region_and_its_exact_stability():
     x, y = ("sigma", np.linspace(-1.0, 3.0, 9)), ("Lambda", [0.6, 1.0])
     kw = dict(params=Params(alpha=0.5, u=3.0))
     mm = maps.existence_region(x, y, **kw)
-    sb = subharmonic(Model(Params(alpha=0.5, u=3.0), n_modes=2), 1, 1.0)
+    sb = subharmonic(Model(Params(alpha=0.5, u=3.0), n_modes=2), 1, Lambda=1.0)
     s_min = sb.existence_sigma()[0]
     assert np.array_equal(mm.count[1].astype(bool), x[1] > s_min)
     mh = maps.existence_region(x, y, method="hb", **kw)

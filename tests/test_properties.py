@@ -31,11 +31,11 @@ def params(draw):
                   xi0=draw(st.floats(0.05, 0.95)))
 
 
-def _analysis(make, *args):
+def _analysis(make, *args, **kwargs):
     """The analysis, or skip the example when the mode is overdamped (refused by design: the
     multiple-scales analysis of an oscillating mode does not apply; tested in test_api)."""
     try:
-        return make(*args)
+        return make(*args, **kwargs)
     except ValueError as e:
         assume("overdamped" not in str(e))
         raise
@@ -89,7 +89,7 @@ def test_primary_states_are_roots_with_the_right_stability(p, F, t):
 @settings(**SETTINGS)
 @given(params(), st.floats(0.05, 1.5), st.floats(-0.5, 0.5))
 def test_superharmonic_states_are_roots_with_the_right_stability(p, Lam, t):
-    sh = _analysis(superharmonic, Model(p, n_modes=1), 1, Lam)
+    sh = _analysis(superharmonic, Model(p, n_modes=1), 1, Lambda=Lam)
     sigma = t * sh.omega                                                  # 3 Omega = omega + sigma
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -105,7 +105,7 @@ def test_superharmonic_states_are_roots_with_the_right_stability(p, Lam, t):
 @settings(**SETTINGS)
 @given(params(), st.floats(0.1, 2.0), st.floats(-0.5, 1.5))
 def test_subharmonic_states_are_roots_with_the_right_stability(p, Lam, t):
-    sb = _analysis(subharmonic, Model(p, n_modes=1), 1, Lam)
+    sb = _analysis(subharmonic, Model(p, n_modes=1), 1, Lambda=Lam)
     sigma = t * sb.omega                                                  # Omega = 3 omega + sigma
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")

@@ -12,20 +12,20 @@ M3 = Model(Params(u=3.0, alpha=0.5))
 # ---------------------------------------------------------------- superharmonic
 def test_superharmonic_Lambda_to_zero():
     # a / Lambda^3 -> c2 / |omega sigma - kappa + i mu| (the linear response to c2 Lambda^3), error O(Lambda^2)
-    pr = primary(M3, 1, "derived")  # same kappa, mu
+    pr = primary(M3, 1, convention="derived")  # same kappa, mu
     limit = M3.c2[0] / np.hypot(pr.omega * 0.1 - pr.kappa, pr.mu)
     errs = []
     for L in (1e-2, 1e-1):
-        (a,) = superharmonic(M3, 1, L, "derived").amplitudes(0.1)
+        (a,) = superharmonic(M3, 1, Lambda=L, convention="derived").amplitudes(0.1)
         errs.append(abs(a / L**3 / limit - 1))
     assert errs[0] < 1e-3 and errs[1] > errs[0]
     assert errs[1] / errs[0] == pytest.approx(100, rel=0.05)  # quadratic in Lambda
     for conv in ("paper", "derived", "gyroscopic"):
-        assert superharmonic(M3, 1, 0.0, conv).amplitudes(0.1).tolist() == [0.0]
+        assert superharmonic(M3, 1, Lambda=0.0, convention=conv).amplitudes(0.1).tolist() == [0.0]
 
 
 def test_superharmonic_matches_printed_eq57():
-    sh = superharmonic(M3, 1, 1.0, "paper")
+    sh = superharmonic(M3, 1, Lambda=1.0, convention="paper")
     w, c2, c3, al = sh.omega, M3.c2[0], M3.c3[0], 0.5
     for sigma in (0.0, 0.2, 0.35):
         for a in sh.amplitudes(sigma):
@@ -33,11 +33,11 @@ def test_superharmonic_matches_printed_eq57():
                    + c3 * a * w ** (al - 1) / 2 * np.cos(al * np.pi / 2)) ** 2 \
                 + (c3 * a * w ** (al - 1) / 2 * np.sin(al * np.pi / 2)) ** 2
             assert lhs == pytest.approx((c2 / w) ** 2, rel=1e-9)
-    np.testing.assert_allclose(superharmonic(M3, 1, 1.0, "derived").amplitudes(0.2), sh.amplitudes(0.2))
+    np.testing.assert_allclose(superharmonic(M3, 1, Lambda=1.0, convention="derived").amplitudes(0.2), sh.amplitudes(0.2))
 
 
 def test_superharmonic_folds_and_stability():
-    sh = superharmonic(Model(Params(u=3.0, alpha=0.3, eta_bar=0.3)), 1, 1.2, "paper")
+    sh = superharmonic(Model(Params(u=3.0, alpha=0.3, eta_bar=0.3)), 1, Lambda=1.2, convention="paper")
     fs, fa = sh.frequency_folds()
     assert fs.size == 2
     s = np.linspace(fs[0] - 0.05, fs[1] + 0.05, 20001)
@@ -70,7 +70,7 @@ def test_Lambda_force_link_both_ways():
 @pytest.mark.parametrize("conv", ["paper", "derived"])
 @pytest.mark.parametrize("alpha, u, L", [(0.5, 3.0, 1.0), (0.3, 2.0, 0.7), (1.0, 3.0, 1.5)])
 def test_subharmonic_existence_bound_matches_root_counting(conv, alpha, u, L):
-    sb = subharmonic(Model(Params(alpha=alpha, u=u)), 1, L, conv)
+    sb = subharmonic(Model(Params(alpha=alpha, u=u)), 1, Lambda=L, convention=conv)
     s_min, s_max = sb.existence_sigma()
     assert s_max == np.inf
     s = np.linspace(s_min - 2, s_min + 6, 80001)
@@ -82,7 +82,7 @@ def test_subharmonic_existence_bound_matches_root_counting(conv, alpha, u, L):
 
 @pytest.mark.parametrize("conv", ["paper", "derived"])
 def test_subharmonic_existence_in_Lambda_matches_root_counting(conv):
-    sb = subharmonic(Model(Params(u=3.0, eta_bar=2.0)), 1, 1.0, conv)
+    sb = subharmonic(Model(Params(u=3.0, eta_bar=2.0)), 1, Lambda=1.0, convention=conv)
     ivals = sb.existence_Lambda(4.0)
     L = np.linspace(0.0, 6.0, 60001)
     b = sb.response_vs_Lambda(L, 4.0)
@@ -101,7 +101,7 @@ def test_subharmonic_existence_in_Lambda_matches_root_counting(conv):
 
 
 def test_subharmonic_stability():
-    sb = subharmonic(M3, 1, 1.0, "derived")
+    sb = subharmonic(M3, 1, Lambda=1.0, convention="derived")
     s_min = sb.existence_sigma()[0]
     for sigma in (s_min - 1.0, s_min - 0.01):
         assert sb.amplitudes(sigma).tolist() == [0.0]
@@ -117,7 +117,7 @@ def test_subharmonic_stability():
 
 
 def test_subharmonic_derived_has_c2_on_the_right():
-    sb = subharmonic(M3, 1, 1.0, "derived")
+    sb = subharmonic(M3, 1, Lambda=1.0, convention="derived")
     w, c2, c3 = np.sqrt(M3.c1[0]), M3.c2[0], M3.c3[0]
     kappa = 0.5 * c3 * w**0.5 * np.cos(np.pi / 4)     # stiffness and damping parts of c3 (i w)^alpha / 2
     mu = 0.5 * c3 * w**0.5 * np.sin(np.pi / 4)
@@ -129,24 +129,24 @@ def test_subharmonic_derived_has_c2_on_the_right():
 
 def test_invalid_secondary_inputs():
     with pytest.raises(ValueError, match=r"Lambda=-1 is outside the valid range \[0, inf\)"):
-        superharmonic(M3, 1, -1.0)
+        superharmonic(M3, 1, Lambda=-1.0)
     with pytest.raises(ValueError, match="Lambda=-0.5 is outside"):
-        subharmonic(M3, 1, -0.5)
+        subharmonic(M3, 1, Lambda=-0.5)
     with pytest.raises(ValueError, match="u_cr1 = 3.29"):
-        subharmonic(Model(Params(u=3.4)), 1, 1.0)
+        subharmonic(Model(Params(u=3.4)), 1, Lambda=1.0)
     with pytest.raises(ValueError, match="mode 2 is not excited"):
-        superharmonic(Model(Params(xi0=0.5)), 2, 1.0)
+        superharmonic(Model(Params(xi0=0.5)), 2, Lambda=1.0)
     with pytest.raises(ValueError, match="Lambda=nan must be a finite number"):
-        superharmonic(M3, 1, np.nan)
+        superharmonic(M3, 1, Lambda=np.nan)
     with pytest.raises(ValueError, match="convention"):
-        subharmonic(M3, 1, 1.0, "typo")
+        subharmonic(M3, 1, Lambda=1.0, convention="typo")
 
 
 # ---------------------------------------------------------------- time integration
 @pytest.mark.parametrize("L, dsig", [(0.5, 0.0), (0.5, -0.1)])
 def test_superharmonic_derived_against_time_integration(L, dsig):
     m1 = Model(Params(u=3.0, alpha=0.5), n_modes=1)
-    sh = superharmonic(m1, 1, L, "derived")
+    sh = superharmonic(m1, 1, Lambda=L, convention="derived")
     sigma = sh.peak()[0] + dsig
     ss = steady_response(m1, float(sh.force(sigma)), float(sh.Omega(sigma)), settle_periods=60,
                          measure_periods=6, steps_per_period=384, order=3.0)
@@ -157,7 +157,7 @@ def test_superharmonic_derived_against_time_integration(L, dsig):
 @pytest.mark.parametrize("dsig", [0.1, 0.6])
 def test_subharmonic_derived_against_time_integration(dsig):
     m1 = Model(Params(u=3.0, alpha=0.5), n_modes=1)
-    sb = subharmonic(m1, 1, 1.0, "derived")
+    sb = subharmonic(m1, 1, Lambda=1.0, convention="derived")
     sigma = sb.existence_sigma()[0] + dsig
     a = sb.amplitudes(sigma)[-1]
     g = sb.phase(a, sigma)
@@ -167,7 +167,7 @@ def test_subharmonic_derived_against_time_integration(dsig):
                          steps_per_period=96, order=1 / 3, y0=[y0], v0=[v0])
     assert ss.amplitude[0, 0] == pytest.approx(a, rel=0.05)
     # the printed Eq. (62) is far off at the same point
-    a_paper = subharmonic(m1, 1, 1.0, "paper").amplitudes(sigma)[-1]
+    a_paper = subharmonic(m1, 1, Lambda=1.0, convention="paper").amplitudes(sigma)[-1]
     assert abs(a_paper / ss.amplitude[0, 0] - 1) > 0.3
     # and from rest the trivial solution is reached
     ss0 = steady_response(m1, float(sb.force(sigma)), W, settle_periods=240, measure_periods=30,
@@ -176,7 +176,7 @@ def test_subharmonic_derived_against_time_integration(dsig):
 
 
 def test_subharmonic_existence_point_is_the_double_root():
-    sb = subharmonic(M3, 1, 1.0, "derived")
+    sb = subharmonic(M3, 1, Lambda=1.0, convention="derived")
     s_min, a_min = sb.existence_point()
     lo, hi = sb.amplitudes(s_min + 1e-9)[1:]
     assert lo == pytest.approx(a_min, rel=1e-3) and hi == pytest.approx(a_min, rel=1e-3)
@@ -223,8 +223,8 @@ def test_hard_response_at_fixed_force_past_the_small_state():
 
 def test_gyroscopic_secondary_reduces_to_derived_on_one_mode():
     m = Model(Params(u=3.0, alpha=0.5), n_modes=1)
-    sh = superharmonic(m, 1, 1.0, "derived")
-    sg = superharmonic(m, 1, 1.0, "gyroscopic")
+    sh = superharmonic(m, 1, Lambda=1.0, convention="derived")
+    sg = superharmonic(m, 1, Lambda=1.0, convention="gyroscopic")
     for s in (-0.2, sh.peak()[0], 0.1):
         F = float(sh.force(s))
         assert float(sg.force(s)) == pytest.approx(F, rel=1e-12)
@@ -232,11 +232,11 @@ def test_gyroscopic_secondary_reduces_to_derived_on_one_mode():
         np.testing.assert_allclose(sg.amplitudes(s), sh.amplitudes(s), rtol=1e-9)
         # holding that force fixed gives the same state at that detuning
         np.testing.assert_allclose(superharmonic(m, 1, F=F).amplitudes(s), sh.amplitudes(s), rtol=1e-9)
-    sb = subharmonic(m, 1, 1.0, "derived")
+    sb = subharmonic(m, 1, Lambda=1.0, convention="derived")
     s = sb.existence_sigma()[0] + 0.3
-    np.testing.assert_allclose(subharmonic(m, 1, 1.0, "gyroscopic").amplitudes(s), sb.amplitudes(s), rtol=1e-9)
+    np.testing.assert_allclose(subharmonic(m, 1, Lambda=1.0, convention="gyroscopic").amplitudes(s), sb.amplitudes(s), rtol=1e-9)
     np.testing.assert_allclose(subharmonic(m, 1, F=float(sb.force(s))).amplitudes(s), sb.amplitudes(s), rtol=1e-9)
-    assert subharmonic(m, 1, 1.0, "gyroscopic").existence_sigma()[0] == pytest.approx(sb.existence_sigma()[0], rel=1e-10)
+    assert subharmonic(m, 1, Lambda=1.0, convention="gyroscopic").existence_sigma()[0] == pytest.approx(sb.existence_sigma()[0], rel=1e-10)
 
 
 def test_gyroscopic_secondary_agrees_with_two_mode_simulation():
@@ -245,7 +245,7 @@ def test_gyroscopic_secondary_agrees_with_two_mode_simulation():
     m1 = Model(Params(u=3.0, alpha=0.5), n_modes=1)
     m2 = Model(Params(u=3.0, alpha=0.5), n_modes=2)
     w = float(m2.omega[0])
-    sh1 = superharmonic(m1, 1, 0.5, "derived")
+    sh1 = superharmonic(m1, 1, Lambda=0.5, convention="derived")
     F = float(sh1.force(sh1.peak()[0]))
     sg = superharmonic(m2, 1, F=F)
     s_pk = sg.peak()[0]
@@ -258,7 +258,7 @@ def test_gyroscopic_secondary_agrees_with_two_mode_simulation():
     assert np.argmax(a_sim) == 1
     # the paper's ordering (single-mode formulas on the 2-mode model) puts the peak elsewhere
     assert abs(superharmonic(m2, 1, F=F, convention="derived").peak()[0] - s_pk) > 0.1
-    sb1 = subharmonic(m1, 1, 1.0, "derived")
+    sb1 = subharmonic(m1, 1, Lambda=1.0, convention="derived")
     s = sb1.existence_sigma()[0] + 0.1
     Fs = float(sb1.force(s))
     sb = subharmonic(m2, 1, F=Fs)
@@ -267,7 +267,7 @@ def test_gyroscopic_secondary_agrees_with_two_mode_simulation():
     r = steady_response(m2, Fs, 3 * w + s, settle_periods=240, measure_periods=30, steps_per_period=96,
                         order=1 / 3, y0=y0, v0=v0)
     assert a == pytest.approx(r.amplitude[0, 0], rel=0.05)   # 3.5 %: first-order truncation at a ~ 5.7
-    assert subharmonic(m2, 1, 1.0, "derived").amplitudes(s)[-1] < 0.6 * r.amplitude[0, 0]
+    assert subharmonic(m2, 1, Lambda=1.0, convention="derived").amplitudes(s)[-1] < 0.6 * r.amplitude[0, 0]
 
 
 @pytest.mark.parametrize("sigma", [0.999, 1.0, 1.01])
@@ -315,10 +315,10 @@ def test_nonlinear_shift_is_the_closed_form_and_the_warning_threshold():
     a = np.array([0.5, 2.0, 7.0])
     ref = 3 * c["c12"] * a**2 / (8 * c["c11"])
     for conv in ("paper", "derived", "gyroscopic"):
-        for res in (primary(m, 1, conv), superharmonic(m, 1, 1.0, conv), subharmonic(m, 1, 1.0, conv)):
+        for res in (primary(m, 1, convention=conv), superharmonic(m, 1, Lambda=1.0, convention=conv), subharmonic(m, 1, Lambda=1.0, convention=conv)):
             np.testing.assert_allclose(res.nonlinear_shift(a), ref, rtol=1e-12)
     # two modes: the ValidityWarning is raised exactly when the returned amplitudes pass LIMIT
-    sb = subharmonic(Model(Params(u=3.0, alpha=0.5), n_modes=2), 1, 1.0)
+    sb = subharmonic(Model(Params(u=3.0, alpha=0.5), n_modes=2), 1, Lambda=1.0)
     verdicts = []
     for sigma in (0.5, 4.0):
         with warnings.catch_warnings(record=True) as w:

@@ -50,7 +50,7 @@ def test_numeric_primary_equals_symbolic(derived, seed):
     p = Params(alpha=float(rng.uniform(0.1, 1.0)), u=float(rng.uniform(0, 3)), beta=float(rng.uniform(0.1, 0.9)),
                eta_bar=float(rng.uniform(0.3, 2)), xi0=float(rng.uniform(0.1, 0.9)))
     m = Model(p)
-    pr = primary(m, 1, "derived")
+    pr = primary(m, 1, convention="derived")
     r = derived["primary"]
     G = r.lambdify(args=("a", "sigma", "omega", "c2", "c3", "alpha", "f"))
     sigma = float(rng.uniform(-0.2, 0.3))
@@ -79,12 +79,12 @@ def test_numeric_secondary_equals_symbolic(derived, seed):
     p = Params(alpha=float(rng.uniform(0.1, 1.0)), u=float(rng.uniform(0, 3)), eta_bar=float(rng.uniform(0.3, 2)))
     m = Model(p, n_modes=1)
     L = float(rng.uniform(0.3, 1.5))
-    sh = superharmonic(m, 1, L, "derived")
+    sh = superharmonic(m, 1, Lambda=L, convention="derived")
     G = derived["superharmonic"].lambdify(args=("a", "sigma", "omega", "c2", "c3", "alpha", "Lambda"))
     sigma = sh.peak()[0] + float(rng.uniform(-0.1, 0.1))
     for a in sh.amplitudes(sigma):
         assert _rel(G(a, sigma, sh.omega, m.c2[0], m.c3[0], p.alpha, L), (m.c2[0] * L**3) ** 2) < 1e-12
-    sb = subharmonic(m, 1, L, "derived")
+    sb = subharmonic(m, 1, Lambda=L, convention="derived")
     Gs = derived["subharmonic"].lambdify(args=("a", "sigma", "omega", "c2", "c3", "alpha", "Lambda"))
     sigma = sb.existence_sigma()[0] + float(rng.uniform(0.1, 2.0))
     amps = sb.amplitudes(sigma)

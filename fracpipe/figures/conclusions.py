@@ -230,26 +230,26 @@ def local_conclusions(params, convention=None, n_modes=2) -> dict:
         return Model(q if xi0 is None else q.replace(xi0=xi0), n_modes=n_modes)
 
     def peak_p(q, mode=1, xi0=None):
-        return primary(M(q, xi0), mode, conv).peak(10.0)
+        return primary(M(q, xi0), mode, convention=conv).peak(10.0)
 
     def a_beta_p(q):
-        return float(np.nanmin(primary(M(q), 1, conv).branches(np.array([0.1]), 10.0).a[0]))
+        return float(np.nanmin(primary(M(q), 1, convention=conv).branches(np.array([0.1]), 10.0).a[0]))
 
     def peak_s(q, mode=1, L=1.0, xi0=None):
-        return superharmonic(M(q, xi0), mode, L, conv).peak()
+        return superharmonic(M(q, xi0), mode, Lambda=L, convention=conv).peak()
 
     def a_beta_s(q):
-        return float(np.nanmax(superharmonic(M(q), 1, 1.0, conv).branches(np.array([0.3])).a[0]))
+        return float(np.nanmax(superharmonic(M(q), 1, Lambda=1.0, convention=conv).branches(np.array([0.3])).a[0]))
 
     def smin(q):
-        return subharmonic(M(q), 1, 1.0, conv).existence_sigma()[0]
+        return subharmonic(M(q), 1, Lambda=1.0, convention=conv).existence_sigma()[0]
 
     def lam_extent(q):
-        iv = subharmonic(M(q.replace(eta_bar=q.eta_bar)), 1, 1.0, conv).existence_Lambda(4.0, 5.0)
+        iv = subharmonic(M(q.replace(eta_bar=q.eta_bar)), 1, Lambda=1.0, convention=conv).existence_Lambda(4.0, 5.0)
         return sum(max(0.0, min(hi, 5.0) - max(lo, 0.0)) for lo, hi in iv)
 
     def sub_amps(q):
-        a = subharmonic(M(q), 1, 1.0, conv).amplitudes(4.0)
+        a = subharmonic(M(q), 1, Lambda=1.0, convention=conv).amplitudes(4.0)
         return (a[1], a[2]) if a.size == 3 else (np.nan, np.nan)
 
     u_cr = critical_velocity(1, p.gamma)

@@ -174,7 +174,7 @@ def _primary_family(p, convs, key, values, F, window, labels):
         lo, hi = window if all(resolve_convention(c).printed for c in group) else (window[0] - 0.2, window[1])
         for conv in group:
             for i, v in enumerate(values):
-                pr = primary(Model(p.replace(**{key: v})), 1, conv)
+                pr = primary(Model(p.replace(**{key: v})), 1, convention=conv)
                 st = style.line_style(conv, group)
                 plotting_label = labels(v) if conv == group[-1] else None
                 style.plot_curve(ax, pr.frequency_response(F, (lo, hi)), C[i], plotting_label, **st)
@@ -195,7 +195,7 @@ def fig5(p, convs, F=10.0):
     pk = {}
     for n, ax in zip((1, 2), axes):
         for k, conv in enumerate(convs):
-            pr = primary(Model(p), n, conv)
+            pr = primary(Model(p), n, convention=conv)
             s_pk = pr.peak(F)[0]
             w = 0.15 if n == 1 else 1.2
             style.plot_curve(ax, pr.frequency_response(F, (s_pk - w, s_pk + w)), C[k], f"{conv}")
@@ -219,7 +219,7 @@ def fig6(p, convs, sigma=0.1, F=10.0):
     for ax, group in panels:
         for conv in group:
             for i, al in enumerate(ALPHAS):
-                b = primary(Model(p.replace(alpha=al)), 1, conv).response_vs("beta", beta, sigma, F)
+                b = primary(Model(p.replace(alpha=al)), 1, convention=conv).response_vs("beta", beta, sigma, F)
                 style.plot_branches(ax, b, C[i], fr"$\alpha={al}$" if conv == group[-1] else None,
                                     **style.line_style(conv, group))
                 curves[conv, al] = b
@@ -237,7 +237,7 @@ def fig7(p, convs, sigma=0.1, F=10.0):
     lines = []
     for n, ax in zip((1, 2), axes):
         for k, conv in enumerate(convs):
-            b = primary(Model(p), n, conv).response_vs("beta", beta, sigma, F)
+            b = primary(Model(p), n, convention=conv).response_vs("beta", beta, sigma, F)
             style.plot_branches(ax, b, C[k], conv)
             lo = np.nanmin(b.a, axis=1)
             lines.append(f"mode {n} {conv:8s}: a(0.05) = {lo[0]:.5f}, a(0.5) = {lo[90]:.5f}, a(0.95) = {lo[-1]:.5f}, "
@@ -254,7 +254,7 @@ def fig8(p, convs, sigma=0.1):
             Fmax = 100.0 / resolve_convention(conv).force_factor   # the same curves, whatever the force factor
             st = style.line_style(conv, group)
             for i, al in enumerate(ALPHAS):
-                pr = primary(Model(p.replace(alpha=al)), 1, conv)
+                pr = primary(Model(p.replace(alpha=al)), 1, convention=conv)
                 style.plot_curve(ax, pr.force_response(sigma, Fmax), C[i], fr"$\alpha={al}$" if conv == group[-1]
                                  else None, **st)
                 Ff, af = pr.force_folds(sigma), pr.force_fold_amplitudes(sigma)
@@ -302,7 +302,7 @@ def _sup_sigma_family(p, convs, key, values, Lambda, labels, window=(-0.4, 0.8))
     for ax, group in panels:
         for conv in group:
             for i, v in enumerate(values):
-                sh = superharmonic(Model(p.replace(**{key: v})), 1, Lambda, conv)
+                sh = superharmonic(Model(p.replace(**{key: v})), 1, Lambda=Lambda, convention=conv)
                 style.plot_curve(ax, sh.frequency_response(window), C[i], labels(v) if conv == group[-1] else None,
                                  **style.line_style(conv, group))
                 pk[conv, v] = sh.peak()
@@ -323,7 +323,7 @@ def fig12(p, convs, Lambda1=SQ2, Lambda2=1.0):
     for ax, group in panels:
         for conv in group:
             for n, L in ((1, Lambda1), (2, Lambda2)):
-                sh = superharmonic(Model(p), n, L, conv)
+                sh = superharmonic(Model(p), n, Lambda=L, convention=conv)
                 pk[conv, n] = sh.peak()
                 style.plot_curve(ax, sh.frequency_response((pk[conv, n][0] - 0.8, pk[conv, n][0] + 0.8)), C[n - 1],
                                  fr"mode {n}, $\Lambda_{n}={L:.4g}$" if conv == group[-1] else None,
@@ -343,7 +343,7 @@ def _sup_vs_lambda(p, convs, key, values, sigma):
     for ax, group in panels:
         for conv in group:
             for i, v in enumerate(values):
-                b = superharmonic(Model(p.replace(**{key: v})), 1, 1.0, conv).response_vs_Lambda(LAM_SUP, sigma)
+                b = superharmonic(Model(p.replace(**{key: v})), 1, Lambda=1.0, convention=conv).response_vs_Lambda(LAM_SUP, sigma)
                 label = (fr"$\alpha={v}$" if key == "alpha" else f"${key}={v}$") if conv == group[-1] else None
                 style.plot_branches(ax, b, C[i], label, **style.line_style(conv, group))
                 lo = np.nanmin(b.a, axis=1)
@@ -364,7 +364,7 @@ def fig14(p, convs, sigma=0.3, Lambda=1.0):
     for ax, group in panels:
         for conv in group:
             for i, al in enumerate(ALPHAS):
-                b = superharmonic(Model(p.replace(alpha=al)), 1, Lambda, conv).response_vs("beta", beta, sigma)
+                b = superharmonic(Model(p.replace(alpha=al)), 1, Lambda=Lambda, convention=conv).response_vs("beta", beta, sigma)
                 style.plot_branches(ax, b, C[i], fr"$\alpha={al}$" if conv == group[-1] else None,
                                     **style.line_style(conv, group))
                 curves[conv, al] = np.nanmin(b.a, axis=1)
@@ -383,7 +383,7 @@ def fig15(p, convs, sigma=0.3, Lambda1=SQ2, Lambda2=1.0):
         for conv in group:
             cur = {}
             for n, L in ((1, Lambda1), (2, Lambda2)):
-                b = superharmonic(Model(p), n, L, conv).response_vs("beta", beta, sigma)
+                b = superharmonic(Model(p), n, Lambda=L, convention=conv).response_vs("beta", beta, sigma)
                 style.plot_branches(ax, b, C[n - 1], f"mode {n}" if conv == group[-1] else None,
                                     **style.line_style(conv, group))
                 cur[n] = np.nanmin(b.a, axis=1)
@@ -428,13 +428,13 @@ def _sub_sigma_family(p, convs, key, values, Lambda, sigma_at=4.0, mode_lambda=N
             st = style.line_style(conv, group)
             if mode_lambda:
                 for mode, L in mode_lambda:
-                    sb = subharmonic(Model(p), mode, L, conv)
+                    sb = subharmonic(Model(p), mode, Lambda=L, convention=conv)
                     smin[conv, mode] = _sub_sigma_panel(ax, sb, C[mode - 1], f"mode {mode}" if conv == group[-1]
                                                         else None, st)
                     lines.append(f"{conv:8s} mode {mode} (Lambda={L:.4f}): sigma_min = {smin[conv, mode]:.5f}")
             else:
                 for i, v in enumerate(values):
-                    sb = subharmonic(Model(p.replace(**{key: v})), 1, Lambda, conv)
+                    sb = subharmonic(Model(p.replace(**{key: v})), 1, Lambda=Lambda, convention=conv)
                     lab = {"alpha": fr"$\alpha={v}$", "eta_bar": fr"$\bar\eta={v}$", "u": f"$u={v}$"}[key]
                     smin[conv, v] = _sub_sigma_panel(ax, sb, C[i], lab if conv == group[-1] else None, st)
                     amps[conv, v] = sb.amplitudes(sigma_at)
@@ -454,7 +454,7 @@ def _sub_vs_lambda(p, convs, key, values, sigma):
     for ax, group in panels:
         for conv in group:
             for i, v in enumerate(values):
-                sb = subharmonic(Model(p.replace(**{key: v})), 1, 1.0, conv)
+                sb = subharmonic(Model(p.replace(**{key: v})), 1, Lambda=1.0, convention=conv)
                 b = sb.response_vs_Lambda(LAM_SUB, sigma)
                 lab = (fr"$\alpha={v}$" if key == "alpha" else f"$u={v}$") if conv == group[-1] else None
                 style.plot_branches(ax, b, C[i], lab, **style.line_style(conv, group))
@@ -485,7 +485,7 @@ def _sub_vs_beta(p, convs, families, sigma):
     for ax, group in panels:
         for conv in group:
             for i, (label, mode, L, pp) in enumerate(families):
-                b = subharmonic(Model(pp), mode, L, conv).response_vs("beta", beta, sigma)
+                b = subharmonic(Model(pp), mode, Lambda=L, convention=conv).response_vs("beta", beta, sigma)
                 style.plot_branches(ax, b, C[i], label if conv == group[-1] else None, **style.line_style(conv, group))
                 has = beta[np.isfinite(b.a[:, 1])]
                 rng = f"[{has.min():.3f}, {has.max():.3f}]" if has.size else "none"

@@ -20,12 +20,12 @@ continuation
     :func:`continue_curve`: pseudo-arclength continuation in Ω, F̄ or any ``Params`` field, folds;
     :func:`states_at`: the states of a branch at one parameter value, each with its own verdict.
 curves
-    :func:`frequency_response`, :func:`force_response` in the book's detunings for the three
-    resonances (every branch crossing the window), :func:`start_state` (Newton's method, or a
-    continuation in F̄ from a weak force), :func:`switch_to_subharmonic` and
-    :func:`subharmonic_states`.
-cli
-    ``python -m fracpipe curve … --method hb``.
+    :func:`frequency_branch`, :func:`force_branch` in the book's detunings for the three
+    resonances (every branch crossing the window) and :func:`curve` (their ResponseCurve):
+    what ``primary(m).frequency_response(..., method="hb")`` and its siblings call;
+    :func:`start_state` (Newton's method, or a continuation in F̄ from a weak force),
+    :func:`switch_to_subharmonic` and :func:`subharmonic_states`.  (``frequency_response``
+    and ``force_response`` here are deprecated aliases of the resonances' methods.)
 
 Caveat: a Caputo system has no exactly periodic solution; the harmonic balance computes the
 periodic limit that the response approaches (with the steady-state derivative of Eq. (29)),
@@ -33,10 +33,12 @@ and Hill's test detects exponential instability of that limit: "stable" means th
 perturbation grows exponentially; decay may be algebraic, as the Caputo memory fades.
 """
 from .continuation import Branch, continue_curve, states_at
-from .curves import KINDS, force_response, frequency_response, start_state, subharmonic_states, switch_to_subharmonic
+from .curves import (KINDS, curve, force_branch, force_response, frequency_branch, frequency_response, start_state,
+                     subharmonic_states, switch_to_subharmonic)
 from .residual import HBSystem
 from .solve import PeriodicState, solve
 from .stability import Floquet, floquet
 
-__all__ = ["solve", "start_state", "PeriodicState", "continue_curve", "Branch", "states_at", "frequency_response",
-           "force_response", "switch_to_subharmonic", "subharmonic_states", "floquet", "Floquet", "HBSystem", "KINDS"]
+__all__ = ["solve", "start_state", "PeriodicState", "continue_curve", "Branch", "states_at", "frequency_branch",
+           "force_branch", "curve", "switch_to_subharmonic", "subharmonic_states", "floquet", "Floquet", "HBSystem",
+           "KINDS", "frequency_response", "force_response"]

@@ -116,8 +116,9 @@ def _param_of(state, param):
 class _Problem:
     """R(x, p) and its derivatives for the continuation parameter."""
 
-    def __init__(self, state, param):
+    def __init__(self, state, param, stability=True):
         self.param = param
+        self.stability = stability
         self.period = state.period
         self.F, self.Omega, self.model = state.F, state.Omega, state.model
         self._systems = {}
@@ -171,7 +172,9 @@ class _Problem:
         Omega, F = self.args(p)
         model = self.system(p, H).model
         st = PeriodicState(model, float(F), float(Omega), self.period, np.array(x), H, float(res))
-        st.__dict__["floquet"] = floquet(st, previous.floquet if previous is not None else None)
+        if self.stability:
+            warm = previous.floquet if previous is not None and "floquet" in previous.__dict__ else None
+            st.__dict__["floquet"] = floquet(st, warm)
         return st
 
 
@@ -197,7 +200,8 @@ def _land(a: PeriodicState, b: PeriodicState, value, param="Omega"):
         return None
     st = PeriodicState(a.model, float(F), float(Omega), a.period, x, Ha, float(rr))
     near = a if frac <= 0.5 else b
-    st.__dict__["floquet"] = floquet(st, near.floquet if near.n_harmonics == Ha else None)
+    warm = near.__dict__.get("floquet") if near.n_harmonics == Ha else None
+    st.__dict__["floquet"] = floquet(st, warm)
     return st
 
 
@@ -245,7 +249,7 @@ def _scaled_residual(prob, x, p, H):
 
 
 def continue_curve(state: PeriodicState, param="Omega", stop=None, *, ds=None, ds_max=None, max_points=2000,
-                   tol=1e-10, harmonic_tol=HARMONIC_TOL, bounds=None, direction=None) -> Branch:
+                   tol=1e-10, harmonic_tol=HARMONIC_TOL, bounds=None, direction=None, stability=True) -> Branch:
     """Follow the branch through ``state`` in ``param`` until ``stop`` (or ``bounds``, or ``max_points``).
 
     Parameters
@@ -263,6 +267,10 @@ def continue_curve(state: PeriodicState, param="Omega", stop=None, *, ds=None, d
         widened by half the distance on the start's side, so that folds behind the start are kept).
     direction : {+1, −1}, optional
         The initial direction of the parameter (default: towards ``stop``).
+    stability : bool
+        Compute every state's Floquet verdict along the way (warm-started from the previous
+        state); with False a state computes it when it is first asked for (the maps, which
+        solve their own states at the grid values, need none of the others).
 
     Raises
     ------
@@ -287,7 +295,9 @@ def continue_curve(state: PeriodicState, param="Omega", stop=None, *, ds=None, d
     if param == "Omega":
         lo = max(lo, 1e-9)
     sign = np.sign(stop - p0) if direction is None else float(np.sign(checks.real(direction, "direction")))
-    prob = _Problem(state, param)
+    if not isinstance(stability, (bool, np.bool_)):
+        raise ValueError(f"stability={checks.show(stability)} must be True or False")
+    prob = _Problem(state, param, bool(stability))
     H = state.n_harmonics
     x = np.array(state.x, float)
     xs = max(float(np.max(np.abs(x))), 1e-12)

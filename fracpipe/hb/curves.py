@@ -21,23 +21,24 @@ import numpy as np
 from .. import checks
 from ..curves import ResponseCurve
 from ..model.galerkin import Model
+from ..resonances import RESONANCES, resonance
 from .continuation import continue_curve
 from .solve import PeriodicState, solve
 
-__all__ = ["KINDS", "frequency_response", "force_response", "switch_to_subharmonic", "subharmonic_states",
-           "start_state"]
+__all__ = ["KINDS", "frequency_branch", "force_branch", "curve", "frequency_response", "force_response",
+           "switch_to_subharmonic", "subharmonic_states", "start_state"]
 
-#: kind -> (period ν, harmonic of Ω/ν that resonates, Ω(σ, ω_n), σ(Ω, ω_n))
-KINDS = {
-    "primary": (1, 1, lambda s, w: w + s, lambda W, w: W - w),
-    "superharmonic": (1, 3, lambda s, w: (w + s) / 3.0, lambda W, w: 3.0 * W - w),
-    "subharmonic": (3, 1, lambda s, w: 3.0 * w + s, lambda W, w: W - 3.0 * w),
-}
+#: kind -> (period ν, harmonic of Ω/ν that resonates, Ω(σ, ω_n), σ(Ω, ω_n)), read from the
+#: resonance table (:data:`fracpipe.resonances.RESONANCES`)
+KINDS = {name: (r.period, r.harmonic, r.Omega, r.sigma) for name, r in RESONANCES.items()}
+
+#: harmonics of the base frequency written as extra columns of a curve (with the resonant one)
+EXTRA_HARMONICS = (0, 1, 2, 3, 5)
 
 
 def _kind(kind):
-    checks.choice(kind, "kind", tuple(KINDS))
-    return KINDS[kind]
+    r = resonance(kind)
+    return r.period, r.harmonic, r.Omega, r.sigma
 
 
 def switch_to_subharmonic(state: PeriodicState, a0, mode=1, n_phases=12) -> PeriodicState:
@@ -88,10 +89,28 @@ def subharmonic_states(state: PeriodicState, guesses, mode=1, n_phases=8) -> tup
     return tuple(sorted(found, key=lambda s: s.amplitude(mode, 1)))
 
 
-def _sigma_curve(branch, kind, mode, w):
-    period, harmonic, _, to_sigma = KINDS[kind]
-    c = branch.curve(mode, harmonic, x=lambda W: to_sigma(np.asarray(W, float), w), name="sigma")
-    return dataclasses.replace(c, source=branch)
+def extras(states, model, period):
+    """The extra columns of a curve: the amplitude of harmonic k of the base frequency Ω/ν of
+    every mode j, named ``a{j}_{k}`` (k in :data:`EXTRA_HARMONICS`, those a state has)."""
+    K = max(EXTRA_HARMONICS)
+    amp = np.full((len(states), K + 1, model.n_modes), np.nan)
+    for i, s in enumerate(states):
+        c = np.abs(s.harmonics[:K + 1])
+        amp[i, :c.shape[0]] = c
+    return {f"a{j + 1}_{k}": amp[:, k, j] for j in range(model.n_modes) for k in EXTRA_HARMONICS}
+
+
+def curve(branch, kind, mode, name="sigma"):
+    """The ResponseCurve of a continued branch in the book's columns: the detuning σ (or F̄), the
+    amplitude ``a`` of the resonant component of ψ_mode (the resonance table's harmonic), the
+    stability, and every mode's harmonics as extra columns; ``source`` is the branch."""
+    r = resonance(kind)
+    model = branch.states[0].model if branch.states else None
+    w = float(model.omega[mode - 1]) if model is not None else 0.0
+    xmap = (lambda W: r.sigma(np.asarray(W, float), w)) if name == "sigma" else None
+    c = branch.curve(mode, r.harmonic, x=xmap, name=name)
+    ex = extras(branch.states, model, r.period) if model is not None else {}
+    return dataclasses.replace(c, source=branch, a_name=r.component, extra=ex)
 
 
 def start_state(model: Model, F, Omega, *, period=1, guess=None, mode=1, harmonic=1) -> PeriodicState:
@@ -199,9 +218,12 @@ def _cropped(branch, lo, hi):
                                fold_index=tuple(fidx), breaks=tuple(breaks))
 
 
-def frequency_response(model: Model, F, sigma_range, *, kind="primary", mode=1, ds_max=None,
-                       max_points=4000, guess=None) -> ResponseCurve:
-    """The exact periodic response at fixed F̄ over ``sigma_range``, through its folds, with stability.
+def frequency_branch(model: Model, F, sigma_range, *, kind="primary", mode=1, ds_max=None,
+                     max_points=4000, guess=None, stability=True):
+    """The continued branch of the exact periodic response at fixed F̄ over ``sigma_range``,
+    through its folds (a :class:`~fracpipe.hb.continuation.Branch` in Ω, or None for a
+    subharmonic branch that does not exist in the range); the implementation behind
+    ``primary(m).frequency_response(F, sigma_range, method="hb")`` and its siblings.
 
     Every branch that crosses the window is followed: the continuation starts where the
     response is single-valued (at the window's left edge, or left of it when the
@@ -224,11 +246,9 @@ def frequency_response(model: Model, F, sigma_range, *, kind="primary", mode=1, 
     guess : float, optional
         Subharmonic only: the Ω/3 amplitude to switch onto the branch with (default: the
         multiple-scales upper branch, default convention).
-
-    Returns
-    -------
-    ResponseCurve
-        Empty for a subharmonic branch that does not exist in the range.
+    stability : bool
+        Each state's Floquet verdict along the way (the maps, which solve their own states at
+        the grid values, pass False).
     """
     if not isinstance(model, Model):
         raise ValueError(f"model must be a fracpipe.Model, got {type(model).__name__}")
@@ -243,7 +263,7 @@ def frequency_response(model: Model, F, sigma_range, *, kind="primary", mode=1, 
     W0, W1 = to_Omega(s0, w), to_Omega(s1, w)
     if min(W0, W1) <= 0:
         raise ValueError(f"sigma_range={checks.show(tuple(sigma_range))} reaches Omega <= 0 for the {kind} resonance")
-    kw = dict(max_points=max_points) | ({} if ds_max is None else dict(ds_max=ds_max))
+    kw = dict(max_points=max_points, stability=stability) | ({} if ds_max is None else dict(ds_max=ds_max))
     if kind != "subharmonic":
         s_start = _outside_band(model, F, kind, mode, s0, s1, w) if F != 0 else s0
         Ws = to_Omega(s_start, w)
@@ -253,14 +273,14 @@ def frequency_response(model: Model, F, sigma_range, *, kind="primary", mode=1, 
         start = start_state(model, F, Ws, period=period)
         br = continue_curve(start, "Omega", W1, bounds=(lo, hi), **kw)
         Wlo, Whi = sorted((W0, W1))
-        return _sigma_curve(_cropped(br, Wlo, Whi), kind, mode, w)
+        return _cropped(br, Wlo, Whi)
     # the subharmonic: switch onto the branch where the multiple-scales analysis has it
     from ..mms import subharmonic
     sb = subharmonic(model, mode, F=F)
     s_min = sb.existence_sigma()[0]
     if guess is None:
         if not s_min < s1:
-            return ResponseCurve(np.zeros(0), np.zeros(0), np.zeros(0, bool), name="sigma", a_name="a1")
+            return None
         s_start = max(s0, s_min) + 0.25 * (s1 - max(s0, s_min))
         guess = sb.amplitudes(s_start)[-1]
     else:
@@ -268,7 +288,7 @@ def frequency_response(model: Model, F, sigma_range, *, kind="primary", mode=1, 
     W = to_Omega(s_start, w)
     st = switch_to_subharmonic(start_state(model, F, W, period=1), guess, mode)
     if st.amplitude(mode, 1) <= 1e-8 * max(1.0, guess):
-        return ResponseCurve(np.zeros(0), np.zeros(0), np.zeros(0, bool), name="sigma", a_name="a1")
+        return None
     up = continue_curve(st, "Omega", W1, bounds=(W0, W1), **kw)
     down = continue_curve(st, "Omega", W0, bounds=(W0, W1), **kw)
     nd = len(down.states)
@@ -277,11 +297,14 @@ def frequency_response(model: Model, F, sigma_range, *, kind="primary", mode=1, 
                                  fold_index=tuple(nd - 2 - j for j in down.fold_index)
                                  + tuple(nd - 1 + j for j in up.fold_index),
                                  stop_reason=f"{down.stop_reason}; {up.stop_reason}")
-    return _sigma_curve(joined, kind, mode, w)
+    return joined
 
 
-def force_response(model: Model, sigma, F_max, *, kind="primary", mode=1, ds_max=None, max_points=4000) -> ResponseCurve:
-    """The exact periodic response at fixed σ versus F̄ ∈ (0, F_max], through its folds, with stability."""
+def force_branch(model: Model, sigma, F_max, *, kind="primary", mode=1, ds_max=None, max_points=4000,
+                 stability=True):
+    """The continued branch of the exact periodic response at fixed σ versus F̄ ∈ (0, F_max],
+    through its folds (a :class:`~fracpipe.hb.continuation.Branch` in F̄); the implementation
+    behind ``primary(m).force_response(sigma, F_max, method="hb")``."""
     if not isinstance(model, Model):
         raise ValueError(f"model must be a fracpipe.Model, got {type(model).__name__}")
     period, harmonic, to_Omega, _ = _kind(kind)
@@ -296,8 +319,34 @@ def force_response(model: Model, sigma, F_max, *, kind="primary", mode=1, ds_max
     if W <= 0:
         raise ValueError(f"sigma={checks.show(sigma)} gives Omega <= 0 for the {kind} resonance")
     F_max = checks.real(F_max, "F_max", 0.0, lo_open=True)
-    kw = dict(max_points=max_points) | ({} if ds_max is None else dict(ds_max=ds_max))
+    kw = dict(max_points=max_points, stability=stability) | ({} if ds_max is None else dict(ds_max=ds_max))
     start = solve(model, 1e-3 * F_max, W, period=period)
-    br = continue_curve(start, "F", F_max, bounds=(0.0, F_max), **kw)
-    c = br.curve(mode, harmonic, name="F")
-    return dataclasses.replace(c, source=br)
+    return continue_curve(start, "F", F_max, bounds=(0.0, F_max), **kw)
+
+
+def _empty(kind):
+    r = resonance(kind)
+    return ResponseCurve(np.zeros(0), np.zeros(0), np.zeros(0, bool), name=r.detuning, a_name=r.component)
+
+
+def frequency_response(model: Model, F, sigma_range, *, kind="primary", mode=1, ds_max=None,
+                       max_points=4000, guess=None) -> ResponseCurve:
+    """Deprecated: use ``primary(model).frequency_response(F, sigma_range, method="hb")`` (or
+    ``superharmonic(model, F=F)`` / ``subharmonic(model, F=F)``), which this calls."""
+    import warnings
+    warnings.warn("hb.frequency_response is deprecated: call .frequency_response(..., method='hb') on "
+                  "primary(model), superharmonic(model, F=F) or subharmonic(model, F=F)", DeprecationWarning,
+                  stacklevel=2)
+    br = frequency_branch(model, F, sigma_range, kind=kind, mode=mode, ds_max=ds_max, max_points=max_points,
+                          guess=guess)
+    return _empty(kind) if br is None else curve(br, kind, mode, "sigma")
+
+
+def force_response(model: Model, sigma, F_max, *, kind="primary", mode=1, ds_max=None,
+                   max_points=4000) -> ResponseCurve:
+    """Deprecated: use ``primary(model).force_response(sigma, F_max, method="hb")``, which this calls."""
+    import warnings
+    warnings.warn("hb.force_response is deprecated: call .force_response(..., method='hb') on the resonance",
+                  DeprecationWarning, stacklevel=2)
+    br = force_branch(model, sigma, F_max, kind=kind, mode=mode, ds_max=ds_max, max_points=max_points)
+    return curve(br, kind, mode, "F")

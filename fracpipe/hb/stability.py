@@ -308,7 +308,7 @@ def _into(P: _Hill, lams, V, c):
 def _rho(P: _Hill):
     """Re λ ≥ ρ ⇒ T(λ) invertible (module text, step 4)."""
     m = P.model
-    j = float(np.linalg.norm(P.J, 2))
+    j = float(np.linalg.norm(P.J))                      # Frobenius: an upper bound of the 2-norm
     g = float(np.linalg.norm(np.asarray(m.gyro), 2)) + float(np.max(np.abs(m.c3)))
     c1 = float(np.max(np.abs(m.c1)))
     # σ_min(Q(s)) ≥ |s|² − |s|(‖G‖ + ‖C3‖) − ‖C1‖ for |s| ≥ 1; bigger than ‖J‖ beyond the root
@@ -326,33 +326,47 @@ def _corners(c, h, eps, rho):
     return np.array([eps + 1j * c, rho + 1j * c, rho + 1j * (c + h), eps + 1j * (c + h)])
 
 
-_GL_X, _GL_W = np.polynomial.legendre.leggauss(8)
+# Gauss–Kronrod (3, 7) on [−1, 1]: 7 nodes, the Kronrod weights, and the Gauss weights on the 3
+# nodes it shares; their difference estimates the error (the deflated integrand is smooth)
+_GK_X = np.array([-0.960491268708020283423507092629080, -0.774596669241483377035853079956480,
+                  -0.434243749346802558002071502844628, 0.0, 0.434243749346802558002071502844628,
+                  0.774596669241483377035853079956480, 0.960491268708020283423507092629080])
+_GK_WK = np.array([0.104656226026467265193823857192073, 0.268488089868333440728569280666710,
+                   0.401397414775962222905051818618432, 0.450916538658474142345110087045571,
+                   0.401397414775962222905051818618432, 0.268488089868333440728569280666710,
+                   0.104656226026467265193823857192073])
+_GK_WG = np.array([0.0, 5.0 / 9.0, 0.0, 8.0 / 9.0, 0.0, 5.0 / 9.0, 0.0])
 
 
 def _dlogdet(P: _Hill, za, zb, known):
-    """∫ d log f over the straight segments za → zb (arrays), by 8-point Gauss–Legendre, with
+    """∫ d log f over the straight segments za → zb (arrays) by Gauss–Kronrod (3, 7), with
     f(λ) = det T(λ) / Π_j (λ − λ_j) deflated by the ``known`` roots (so that a root found near
-    the contour does not make it hard to integrate): tr(T⁻¹T′) − Σ_j 1/(λ − λ_j)."""
+    the contour does not make it hard to integrate): tr(T⁻¹T′) − Σ_j 1/(λ − λ_j).  Returns the
+    Kronrod estimate and its difference from the Gauss one."""
     mid, half = 0.5 * (za + zb), 0.5 * (zb - za)
-    z = (mid[:, None] + half[:, None] * _GL_X[None]).ravel()
+    z = (mid[:, None] + half[:, None] * _GK_X[None]).ravel()
     T, dT = P.T(z)
     with np.errstate(all="ignore"):
         try:
             g = np.trace(np.linalg.solve(T, dT), axis1=1, axis2=2)
         except np.linalg.LinAlgError:
-            return np.full(za.shape, np.nan + 0j)
+            nan = np.full(za.shape, np.nan + 0j)
+            return nan, nan
         g = g - np.sum(1.0 / (z[:, None] - known[None, :]), axis=1)
-    return half * (g.reshape(za.size, _GL_X.size) @ _GL_W)
+    g = g.reshape(za.size, _GK_X.size)
+    k, gg = half * (g @ _GK_WK), half * (g @ _GK_WG)
+    return k, k - gg
 
 
 def _winding(P: _Hill, c, eps, rho, known=(), per_edge=1, tol=0.2):
     """Number of roots of det T in (eps, rho) × (c, c + height) by the argument principle.
 
     (1/2πi)∮ d log f, f = det T / Π(λ − λ_j) deflated by the ``known`` roots and their copies
-    one period up and down, is integrated by adaptive Gauss–Legendre quadrature (a segment is
-    accepted when it and its two halves agree to ``tol``); each segment's phase change is then
-    taken exactly from f at its ends (the quadrature only picks the multiple of 2π).  The count
-    is that winding plus the known roots inside.  Returns (count, None) or (None, reason)."""
+    one period up and down, is integrated by adaptive Gauss–Kronrod (3, 7) quadrature (a segment is
+    accepted when its Kronrod and Gauss estimates agree to ``tol``, otherwise halved); each
+    segment's phase change is then taken exactly from f at its ends (the quadrature only picks
+    the multiple of 2π).  The count is that winding plus the known roots inside.  Returns
+    (count, None) or (None, reason)."""
     h = P.height
     known = np.asarray(known, complex)
     known = np.r_[known, known + 1j * h, known - 1j * h]
@@ -360,27 +374,19 @@ def _winding(P: _Hill, c, eps, rho, known=(), per_edge=1, tol=0.2):
     t = np.linspace(0.0, 1.0, per_edge + 1)
     za = np.concatenate([corners[e] + (corners[(e + 1) % 4] - corners[e]) * t[:-1] for e in range(4)])
     zb = np.concatenate([corners[e] + (corners[(e + 1) % 4] - corners[e]) * t[1:] for e in range(4)])
-    whole = _dlogdet(P, za, zb, known)
     done_a, done_b, done_I = [], [], []
+    bad = np.ones(za.size, bool)
     for _ in range(_MAX_DEPTH + 12):
-        zm = 0.5 * (za + zb)
-        halves = _dlogdet(P, np.r_[za, zm], np.r_[zm, zb], known)
-        left, right = halves[:za.size], halves[za.size:]
-        both = left + right
-        if not np.all(np.isfinite(both)):
+        I, err = _dlogdet(P, za, zb, known)
+        if not (np.all(np.isfinite(I)) and np.all(np.isfinite(err))):
             return None, "det T vanishes or is not finite on the certificate's contour"
-        ok = np.abs(both - whole) <= tol
-        done_a.append(za[ok]); done_b.append(zb[ok]); done_I.append(both[ok])
+        ok = np.abs(err) <= tol
+        done_a.append(za[ok]); done_b.append(zb[ok]); done_I.append(I[ok])
         bad = ~ok
-        if not bad.any():
+        if not bad.any() or bad.sum() > 2048:
             break
-        za = np.r_[za[bad], zm[bad]]
-        zb = np.r_[zm[bad], zb[bad]]
-        whole = np.r_[left[bad], right[bad]]
-        if za.size > 4096:
-            break
-    else:
-        bad = np.ones(1, bool)
+        zm = 0.5 * (za[bad] + zb[bad])
+        za, zb = np.r_[za[bad], zm], np.r_[zm, zb[bad]]
     if bad.any():
         return None, "a root of det T lies on the certificate's contour (the quadrature does not converge)"
     za, zb, I = np.concatenate(done_a), np.concatenate(done_b), np.concatenate(done_I)

@@ -29,6 +29,7 @@ import numpy as np
 from .. import checks
 from ..curves import Branches, ResponseCurve
 from ..model.galerkin import Model
+from ..resonances import RESONANCES
 from .conventions import Convention, resolve
 from .modal import Reduction
 from .slowflow import DuffingFlow, duffing_states
@@ -76,12 +77,15 @@ class PrimaryResonance:
         first-order expansion assumes small (a ValidityWarning above ``validity.LIMIT``)."""
         return nonlinear_shift(self.k, self.omega, checks.real_array(a, "a", 0.0))
 
+    #: the row of :data:`fracpipe.resonances.RESONANCES`
+    resonance = RESONANCES["primary"]
+
     def Omega(self, sigma):
         """Forcing frequency Ω = ω_n + σ."""
-        return self.reduction.omega_n + np.asarray(sigma, float)
+        return self.resonance.Omega(sigma, self.reduction.omega_n)
 
     def _sigma(self, sigma, array=False):
-        lo = -self.reduction.omega_n
+        lo = self.resonance.sigma_min(self.reduction.omega_n)
         hint = f" (Omega = omega_{self.mode} + sigma must be positive, omega_{self.mode} = {-lo:.6g})"
         if array:
             return checks.real_array(sigma, "sigma", lo, lo_open=True, hint=hint)
@@ -175,20 +179,52 @@ class PrimaryResonance:
         a = np.sqrt(self._fold_x(sigma))
         return a[np.argsort(self.force_of(a, sigma))]
 
-    def frequency_response(self, F, sigma_range, n=801) -> ResponseCurve:
-        """The σ-response at fixed F̄, traced continuously through its folds."""
+    def frequency_response(self, F, sigma_range, n=None, *, method="mms", **options) -> ResponseCurve:
+        """The σ-response at fixed F̄, through its folds, by ``method`` (:mod:`fracpipe.methods`).
+
+        Parameters
+        ----------
+        F : float
+            Force amplitude F̄ > 0.
+        sigma_range : (float, float)
+        n : int, optional
+            ``"mms"``: points along the curve (default 801); ``"simulate"``: detunings swept
+            (default 15); not used by ``"hb"``, which places its own.
+        method : {"mms", "hb", "simulate"}
+            Multiple scales (this object's convention), harmonic balance (the exact periodic
+            response of the model, every branch, certified stability) or time integration
+            (the stable states reached sweeping up and down).
+        **options
+            ``"hb"``: ``ds_max``, ``max_points``; ``"simulate"``: ``settle_periods``,
+            ``measure_periods``, ``steps_per_period``, ``integrator``, ``drift_tol``.
+
+        Returns
+        -------
+        ResponseCurve
+            Columns ``sigma, a, stable`` whatever the method (HB and simulation add the other
+            harmonics as ``extra`` columns).
+        """
+        from .. import methods
+        method = methods._resolve(self, method, options)
         F = self._force(F)
         if F == 0:
             raise ValueError("F=0 gives the trivial response only; choose F > 0")
         lo, hi = checks.real_array(sigma_range, "sigma_range", shape=(2,))
         self._sigma(lo)
-        return self._flow(F).frequency_response((lo, hi), n)
+        if method != "mms":
+            return methods.frequency_response(self, F, (lo, hi), n, method, options)
+        return self._flow(F).frequency_response((lo, hi), 801 if n is None else n)
 
-    def force_response(self, sigma, F_max, n=801) -> ResponseCurve:
-        """The F̄-response at fixed σ, F̄ ∈ [0, F_max], traced through its folds (parametrised by a)."""
+    def force_response(self, sigma, F_max, n=None, *, method="mms", **options) -> ResponseCurve:
+        """The F̄-response at fixed σ, F̄ ∈ [0, F_max], through its folds, by ``method``
+        (as :meth:`frequency_response`; the multiple-scales curve is parametrised by a)."""
+        from .. import methods
+        method = methods._resolve(self, method, options)
         sigma = self._sigma(sigma)
         F_max = checks.real(F_max, "F_max", 0.0, lo_open=True)
-        n = checks.integer(n, "n", 3, checks.MAX_POINTS)
+        if method != "mms":
+            return methods.force_response(self, sigma, F_max, n, method, options)
+        n = checks.integer(801 if n is None else n, "n", 3, checks.MAX_POINTS)
         a_max = float(np.max(self.amplitudes(sigma, F_max)))
         a = np.linspace(0.0, a_max, n)
         x = a * a
@@ -217,7 +253,7 @@ class PrimaryResonance:
 def _point(setup, v):
     """One row of :meth:`PrimaryResonance.response_vs` (module level, so that it pickles)."""
     model, mode, convention, name, sigma, F = setup
-    b = primary(model.replace(**{name: v}), mode, convention).branches(np.array([sigma]), F)
+    b = primary(model.replace(**{name: v}), mode, convention=convention).branches(np.array([sigma]), F)
     return b.a[0], b.stable[0]
 
 
@@ -228,7 +264,7 @@ def _param_name(model, name):
     return name
 
 
-def primary(model: Model, mode: int = 1, convention=None) -> PrimaryResonance:
+def primary(model: Model, mode: int = 1, *, convention=None) -> PrimaryResonance:
     """Primary resonance Ω = ω_n + σ of mode ``mode`` (paper §2.1, Eqs. (23)–(47)).
 
     Parameters

@@ -118,7 +118,12 @@ class SecondaryResonance:
     def where(self):
         return f"{self.kind} of mode {self.mode} ({self.convention.name})"
 
-    # the subclasses define Omega(sigma) and sigma_min (the detuning where Ω = 0)
+    # the subclasses name their row of the resonance table (``resonance``) and define Omega(sigma)
+    @property
+    def sigma_min(self) -> float:
+        """The detuning at which Ω = 0."""
+        return self.resonance.sigma_min(self.reduction.omega_n)
+
     @classmethod
     def _create(cls, model, mode, Lambda, convention, F, check):
         """The construction both factories share (validated model, mode, convention, excitation)."""
@@ -152,12 +157,37 @@ class SecondaryResonance:
         """Eigenvalues of :meth:`jacobian`; all real parts < 0 means stable."""
         return np.linalg.eigvals(self.jacobian(a, sigma))
 
-    def frequency_response(self, sigma_range, n=801) -> ResponseCurve:
+    def frequency_response(self, sigma_range, n=None, *, method="mms", **options) -> ResponseCurve:
         """The σ-response traced through its folds (for the subharmonic: the nontrivial response,
-        upper and lower branch joined at the existence bound)."""
+        upper and lower branch joined at the existence bound), by ``method``.
+
+        ``method`` and ``n`` as for :meth:`fracpipe.mms.primary.PrimaryResonance.frequency_response`
+        (:mod:`fracpipe.methods`); ``"hb"`` and ``"simulate"`` need the force held fixed (build
+        the resonance with ``F=``).  ``"hb"`` also takes ``guess`` (subharmonic: the Ω/3 amplitude
+        to switch onto the branch with).
+        """
+        from .. import methods
+        method = methods._resolve(self, method, options)
         lo, hi = checks.real_array(sigma_range, "sigma_range", shape=(2,))
         self._sigma(lo)
-        return self.flow.frequency_response((lo, hi), n)
+        if method != "mms":
+            return methods.frequency_response(self, self.F, (lo, hi), n, method, options)
+        return self.flow.frequency_response((lo, hi), 801 if n is None else n)
+
+    def force_response(self, sigma, F_max, n=None, *, method="hb", **options) -> ResponseCurve:
+        """The F̄-response at fixed σ, F̄ ∈ (0, F_max], by ``"hb"`` (superharmonic) or ``"simulate"``.
+
+        The multiple-scales force response of a secondary resonance is given as all steady
+        states on a grid of F̄ (:meth:`response_vs_force`), not as a traced curve.
+        """
+        from .. import methods
+        if method == "mms":
+            raise ValueError("method='mms': the multiple-scales force response of a secondary resonance is "
+                             "response_vs_force(forces, sigma) (all steady states on a grid of F)")
+        method = methods._resolve(self, method, options)
+        sigma = self._sigma(sigma)
+        F_max = checks.real(F_max, "F_max", 0.0, lo_open=True)
+        return methods.force_response(self, sigma, F_max, n, method, options)
 
     def _sigma(self, sigma, array=False):
         lo = self.sigma_min

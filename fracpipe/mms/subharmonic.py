@@ -23,6 +23,7 @@ from scipy.optimize import brentq
 from .. import checks
 from ..curves import Branches
 from ..model.galerkin import Model
+from ..resonances import RESONANCES
 from .modal import secondary_terms
 from .secondary import SecondaryResonance
 from .slowflow import SubharmonicFlow, subharmonic_bound, subharmonic_states
@@ -40,18 +41,16 @@ class SubharmonicResonance(SecondaryResonance):
     """
 
     kind = "subharmonic resonance"
+    #: the row of :data:`fracpipe.resonances.RESONANCES`
+    resonance = RESONANCES["subharmonic"]
 
-    @staticmethod
-    def build(model, mode, convention, Lambda, F, check=True):
-        return subharmonic(model, mode, Lambda, convention, F=F, _check=check)
-
-    @property
-    def sigma_min(self) -> float:
-        return -3.0 * self.reduction.omega_n
+    @classmethod
+    def build(cls, model, mode, convention, Lambda, F, check=True):
+        return cls._create(model, mode, Lambda, convention, F, check)
 
     def Omega(self, sigma):
         """Forcing frequency Ω = 3ω_n + σ."""
-        return 3.0 * self.reduction.omega_n + np.asarray(sigma, float)
+        return self.resonance.Omega(sigma, self.reduction.omega_n)
 
     def _coefficients(self, sigma, **excitation):
         D, _, u = self._terms(sigma, **excitation)
@@ -170,7 +169,7 @@ class SubharmonicResonance(SecondaryResonance):
         return Branches(x=np.asarray(x, float), a=a, stable=stable, name=name)
 
 
-def subharmonic(model: Model, mode: int = 1, Lambda=None, convention=None, *, F=None, _check=True) -> SubharmonicResonance:
+def subharmonic(model: Model, mode: int = 1, *, Lambda=None, F=None, convention=None) -> SubharmonicResonance:
     """Subharmonic resonance Ω = 3ω_n + σ (paper §2.3, Eqs. (59)–(63)).
 
     Parameters
@@ -190,4 +189,4 @@ def subharmonic(model: Model, mode: int = 1, Lambda=None, convention=None, *, F=
         Λ or F̄ negative or not finite, both given, u ≥ u_cr1, invalid mode or convention,
         an overdamped mode, or a force at a node of the mode.
     """
-    return SubharmonicResonance._create(model, mode, Lambda, convention, F, _check)
+    return SubharmonicResonance._create(model, mode, Lambda, convention, F, True)

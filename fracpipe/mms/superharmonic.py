@@ -23,6 +23,7 @@ import numpy as np
 from .. import checks
 from ..curves import Branches
 from ..model.galerkin import Model
+from ..resonances import RESONANCES
 from .secondary import SecondaryResonance
 from .slowflow import DuffingFlow, duffing_states
 from .validity import check_amplitudes, check_hard, check_linear
@@ -39,18 +40,16 @@ class SuperharmonicResonance(SecondaryResonance):
     """
 
     kind = "superharmonic resonance"
+    #: the row of :data:`fracpipe.resonances.RESONANCES`
+    resonance = RESONANCES["superharmonic"]
 
-    @staticmethod
-    def build(model, mode, convention, Lambda, F, check=True):
-        return superharmonic(model, mode, Lambda, convention, F=F, _check=check)
-
-    @property
-    def sigma_min(self) -> float:
-        return -self.reduction.omega_n
+    @classmethod
+    def build(cls, model, mode, convention, Lambda, F, check=True):
+        return cls._create(model, mode, Lambda, convention, F, check)
 
     def Omega(self, sigma):
         """Forcing frequency Ω = (ω_n + σ)/3."""
-        return (self.reduction.omega_n + np.asarray(sigma, float)) / 3.0
+        return self.resonance.Omega(sigma, self.reduction.omega_n)
 
     def _coefficients(self, sigma, **excitation):
         D, s, _ = self._terms(sigma, **excitation)
@@ -99,7 +98,7 @@ class SuperharmonicResonance(SecondaryResonance):
         return Branches(x=np.asarray(x, float), a=a, stable=st, name=name)
 
 
-def superharmonic(model: Model, mode: int = 1, Lambda=None, convention=None, *, F=None, _check=True) -> SuperharmonicResonance:
+def superharmonic(model: Model, mode: int = 1, *, Lambda=None, F=None, convention=None) -> SuperharmonicResonance:
     """Superharmonic resonance 3Ω = ω_n + σ (paper §2.2, Eqs. (48)–(58)).
 
     Parameters
@@ -123,4 +122,4 @@ def superharmonic(model: Model, mode: int = 1, Lambda=None, convention=None, *, 
         Λ or F̄ negative or not finite, both given, u ≥ u_cr1, invalid mode or convention,
         an overdamped mode, or a force at a node of the mode.
     """
-    return SuperharmonicResonance._create(model, mode, Lambda, convention, F, _check)
+    return SuperharmonicResonance._create(model, mode, Lambda, convention, F, True)

@@ -175,9 +175,15 @@ class Resonance:
             raise ValueError(f"hard={self.hard!r} must be True or False")
 
 
-PRIMARY = Resonance(1, 1, False, "primary")
-SUPERHARMONIC = Resonance(3, 1, True, "superharmonic")
-SUBHARMONIC = Resonance(1, 3, True, "subharmonic")
+def _from_table(name):
+    from ..resonances import RESONANCES
+    r = RESONANCES[name]
+    return Resonance(r.p, r.q, r.hard, r.name)
+
+
+PRIMARY = _from_table("primary")
+SUPERHARMONIC = _from_table("superharmonic")
+SUBHARMONIC = _from_table("subharmonic")
 
 
 @dataclass(frozen=True)

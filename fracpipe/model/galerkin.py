@@ -28,6 +28,7 @@ the N-mode form of Eqs. (15)–(16).  The coefficients (derived, see the chapter
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -191,6 +192,14 @@ class Model:
         return out
 
     # ------------------------------------------------------------------ the linear operator
+    @cached_property
+    def _matrices(self):
+        """(I, diag c1, diag c3), built once."""
+        out = (np.eye(self.n_modes), np.diag(self.c1), np.diag(self.c3))
+        for v in out:
+            v.setflags(write=False)
+        return out
+
     def fractional_stiffness(self, s):
         r"""The fractional damping term :math:`C_3 s^\alpha` (Eq. (19)), shape (..., N, N) for ``s``
         of shape (...,); on the positive imaginary axis s = iω it is :math:`C_3\omega^\alpha
@@ -198,10 +207,12 @@ class Model:
         """
         s = np.asarray(s, complex)
         a = self.params.alpha
-        on_axis = (s.real == 0.0) & (s.imag >= 0.0)
         with np.errstate(divide="ignore", invalid="ignore"):
-            sa = np.where(on_axis, np.abs(s) ** a * np.exp(0.5j * np.pi * a), s**a)
-        return sa[..., None, None] * np.diag(self.c3)
+            sa = s**a
+            on_axis = (s.real == 0.0) & (s.imag >= 0.0)
+            if on_axis.any():
+                sa = np.where(on_axis, np.abs(s) ** a * np.exp(0.5j * np.pi * a), sa)
+        return sa[..., None, None] * self._matrices[2]
 
     def dynamic_stiffness(self, s, derivative=False):
         r"""The dynamic stiffness :math:`Q(s) = s^2I + sG + C_1 + C_3s^\alpha` of the linearised
@@ -212,10 +223,10 @@ class Model:
         With ``derivative=True`` also returns :math:`Q'(s) = 2sI + G + \alpha C_3 s^{\alpha-1}`.
         """
         s = np.asarray(s, complex)
-        I = np.eye(self.n_modes)
+        I, C1, _ = self._matrices
         ss = s[..., None, None]
         frac = self.fractional_stiffness(s)
-        Q = ss * ss * I + ss * self.gyro + np.diag(self.c1) + frac
+        Q = ss * ss * I + ss * self.gyro + C1 + frac
         if not derivative:
             return Q
         with np.errstate(divide="ignore", invalid="ignore"):

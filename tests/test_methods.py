@@ -1,0 +1,135 @@
+"""One resonance, three methods behind one call, with the same columns.
+
+References: harmonic balance (hb.solve) for the states that time integration reaches; the
+multiple-scales curves for the columns.
+"""
+import subprocess
+import sys
+import warnings
+
+import numpy as np
+import pytest
+
+from fracpipe import Model, Params, hb, primary, subharmonic, superharmonic
+from fracpipe.resonances import RESONANCES, resonance
+
+M2 = Model(Params(alpha=0.3), n_modes=2)
+
+
+@pytest.fixture(scope="module")
+def three():
+    pr = primary(M2)
+    return {m: pr.frequency_response(150.0, (-0.4, 0.25), method=m, **({"n": 7} if m == "simulate" else {}))
+            for m in ("mms", "hb", "simulate")}
+
+
+def test_one_call_three_methods_same_columns(three):
+    heads = {m: c.to_csv().splitlines()[0] for m, c in three.items()}
+    assert len(set(heads.values())) == 1 and heads["mms"] == "sigma,a,stable,point"
+    for c in three.values():
+        assert c.name == "sigma" and c.a_name == "a" and c.x.size > 5
+    # HB and the simulation carry the other harmonics and modes as extra columns
+    assert {"a1_1", "a2_1", "a1_3"} <= set(three["hb"].extra)
+    assert {"a1_1", "a2_1"} <= set(three["simulate"].extra)
+    np.testing.assert_allclose(three["hb"].extra["a1_1"], three["hb"].a)
+    assert three["hb"].to_csv(extra=True).splitlines()[0].startswith("sigma,a,stable,point,a1_0,")
+
+
+def test_simulated_states_agree_with_harmonic_balance(three):
+    sim = three["simulate"]
+    pr = primary(M2)
+    settled = np.flatnonzero(sim.stable)
+    assert settled.size >= 6
+    for i in settled:
+        st = hb.solve(M2, 150.0, float(pr.Omega(sim.x[i])), guess=float(sim.a[i]))
+        assert st.stable is True
+        assert sim.a[i] == pytest.approx(st.amplitude(1, 1), rel=5e-3)
+    # both branches of the hysteresis are reached: two states at one detuning
+    xs, counts = np.unique(np.round(sim.x, 9), return_counts=True)
+    assert counts.max() == 2
+    # and the exact curve has both there as stable states
+    at = hb.states_at(three["hb"].source, float(pr.Omega(xs[np.argmax(counts)])))
+    assert sum(s.stable is True for s in at) == 2
+
+
+@pytest.mark.parametrize("make", [superharmonic, subharmonic])
+def test_secondary_resonances_same_columns_for_mms_and_hb(make):
+    m = Model(Params(u=3.0, alpha=0.5), n_modes=2)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        fixed_L = make(m, Lambda=1.0)
+        s_ref = fixed_L.peak()[0] if make is superharmonic else fixed_L.existence_sigma()[0] + 1.0
+        F = float(fixed_L.force(s_ref))
+        res = make(m, F=F)
+        window = (s_ref - 0.4, s_ref + 0.4) if make is superharmonic else (s_ref - 1.5, s_ref + 2.0)
+        c_mms = res.frequency_response(window)
+        c_hb = res.frequency_response(window, method="hb")
+    assert c_mms.to_csv().splitlines()[0] == c_hb.to_csv().splitlines()[0] == "sigma,a,stable,point"
+    assert c_hb.x.size > 10 and c_mms.x.size > 10
+    r = resonance(make.__name__)
+    assert res.resonance is r
+    k = r.harmonic
+    np.testing.assert_allclose(c_hb.extra[f"a1_{k}"], c_hb.a)
+    # the two methods describe one response: the superharmonic peaks within 10 %, the
+    # subharmonic existence bounds (the fold of the exact branch) within 0.05 of each other
+    if make is superharmonic:
+        assert c_hb.a.max() == pytest.approx(c_mms.a.max(), rel=0.1)
+    else:
+        assert c_hb.folds_x.size == 1
+        assert c_hb.folds_x[0] == pytest.approx(res.existence_sigma()[0], abs=0.05)
+
+
+def test_the_convention_and_a_fixed_Lambda_belong_to_the_multiple_scales():
+    with pytest.raises(ValueError, match="multiple-scales analysis only"):
+        primary(M2, convention="paper").frequency_response(150.0, (-0.4, 0.25), method="hb")
+    primary(M2, convention="gyroscopic").frequency_response(150.0, (-0.4, -0.3), method="hb")   # the default
+    with pytest.raises(ValueError, match="force held fixed"):
+        superharmonic(M2, Lambda=1.0).frequency_response((-0.5, 0.5), method="simulate")
+    with pytest.raises(ValueError, match="method"):
+        primary(M2).frequency_response(150.0, (-0.4, 0.25), method="exact")
+    with pytest.raises(ValueError, match="not an option"):
+        primary(M2).frequency_response(150.0, (-0.4, 0.25), method="hb", settle_periods=3)
+    with pytest.raises(ValueError, match="n is not used"):
+        primary(M2).frequency_response(150.0, (-0.4, 0.25), 7, method="hb")
+
+
+def test_factories_take_keywords_after_mode():
+    # the trap of the old signatures: subharmonic(m, 1, "paper") passed "paper" as Lambda
+    for make in (primary, superharmonic, subharmonic):
+        with pytest.raises(TypeError):
+            make(M2, 1, "paper")
+    assert subharmonic(M2, 1, convention="paper").convention.name == "paper"
+    with pytest.raises(TypeError):
+        primary(M2, 1, _check=False)
+
+
+def test_the_table_is_what_every_method_reads():
+    w = float(M2.omega[0])
+    for name, r in RESONANCES.items():
+        s = np.array([-0.3, 0.0, 0.4])
+        np.testing.assert_allclose(r.sigma(r.Omega(s, w), w), s, atol=1e-12)
+        assert hb.KINDS[name][:2] == (r.period, r.harmonic)
+    assert RESONANCES["primary"].Omega(0.1, w) == w + 0.1
+    assert RESONANCES["superharmonic"].Omega(0.1, w) == (w + 0.1) / 3
+    assert RESONANCES["subharmonic"].Omega(0.1, w) == 3 * w + 0.1
+    assert [r.label for r in RESONANCES.values()] == ["1:1", "3:1", "1:3"]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for make in (primary, superharmonic, subharmonic):
+            res = make(M2)
+            assert res.Omega(0.2) == res.resonance.Omega(0.2, float(M2.omega[0]))
+
+
+def test_the_command_line_takes_the_three_methods(tmp_path):
+    heads = {}
+    for meth in ("hb", "simulate"):
+        out = tmp_path / f"{meth}.csv"
+        r = subprocess.run([sys.executable, "-m", "fracpipe", "curve", "primary", "--method", meth, "--from", "-0.3",
+                            "--to", "-0.2", "--n", "3", "--alpha", "0.5", "--csv", str(out)],
+                           capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+        heads[meth] = [ln for ln in out.read_text().splitlines() if not ln.startswith("#")][0]
+    assert heads["hb"] == heads["simulate"] == "sigma,a,stable,point"
+    r = subprocess.run([sys.executable, "-m", "fracpipe", "curve", "primary", "--method", "hb", "--convention",
+                        "paper"], capture_output=True, text=True)
+    assert r.returncode == 2 and "mms only" in r.stderr
