@@ -77,6 +77,12 @@ sphinx:
       book/subharmonic: "H"
       book/errata: "E"
       book/verification: "V"
+      book/hb: "HB"
+      book/beyond: "B"
+      book/conclusions: "C"
+      book/gallery: "Y"
+      book/yourpipe: "U"
+      book/intro: "I"
     math_eqref_format: "Eq. ({number})"
     numfig_format:
       figure: "Fig. %s"

@@ -47,3 +47,42 @@ def test_dynamic_stiffness_against_its_definition(alpha):
     ref = m.c3[0] * w**alpha * np.exp(0.5j * np.pi * alpha)
     assert abs(m.fractional_stiffness(1j * w)[0, 0] - ref) <= 1e-15 * abs(ref)
     assert m.dynamic_stiffness(np.zeros((2, 5))).shape == (2, 5, 3, 3)
+
+
+def test_validity_warnings_carry_their_fields_and_the_strongest_is_kept():
+    import warnings
+    from fracpipe import ValidityWarning, superharmonic
+    from fracpipe.mms import validity
+    m2 = Model(Params(u=3.0, xi0=0.25, alpha=0.3), n_modes=2)
+    with pytest.warns(ValidityWarning) as rec:
+        superharmonic(m2, 2, Lambda=1.0)
+    w = [r.message for r in rec if r.message.quantity == "hard nonlinearity"][0]
+    assert w.value > validity.LIMIT == w.limit and w.convention == "gyroscopic"
+    assert f"{w.value:.3g}" in str(w) and "superharmonic resonance of mode 2" in w.where
+    # a sweep re-emits the strongest by value (the hard-response warnings used to rank as 0)
+    where = validity.Where("test (paper)", "paper")
+    with pytest.warns(ValidityWarning) as rec:
+        with validity.collected("sweep"):
+            validity.warn(f"{where}: the damping is 0.3", quantity="damping", value=0.3, where=where)
+            validity.warn(f"{where}: the hard response by 0.9", quantity="hard nonlinearity", value=0.9,
+                          where=where)
+    (only,) = [r.message for r in rec]
+    assert only.value == 0.9 and only.quantity == "hard nonlinearity" and only.convention == "paper"
+    assert str(only).startswith("sweep (the strongest of 2 warnings): the hard response")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert validity.strength(ValueError("x")) == 0.0
+
+
+def test_every_chapter_numbers_its_own_figures_and_equations():
+    # the book's own figures and equations are numbered with a chapter prefix (papereq): one
+    # prefix per chapter, so "Fig. B1" cannot name two figures
+    import yaml
+    cfg = yaml.safe_load((ROOT / "_config.yml").read_text())
+    prefixes = cfg["sphinx"]["config"]["papereq_prefixes"]
+    toc = yaml.safe_load((ROOT / "_toc.yml").read_text())
+    docs = [toc["root"]] + [c["file"] for part in toc["parts"] for c in part["chapters"]]
+    notebooks = [d for d in docs if (ROOT / f"{d}.ipynb").exists()]
+    assert set(notebooks) <= set(prefixes), set(notebooks) - set(prefixes)
+    used = [prefixes[d] for d in notebooks]
+    assert len(set(used)) == len(used)

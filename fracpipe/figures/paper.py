@@ -25,7 +25,7 @@ import numpy as np
 from .. import checks
 from ..mms import free_decay, primary, subharmonic, superharmonic
 from ..mms import resolve as resolve_convention
-from ..mms.validity import ValidityWarning, _number
+from ..mms.validity import ValidityWarning, strength
 from ..model import Model, Params, linear
 from ..simulate import integrate
 from . import style
@@ -608,9 +608,9 @@ def _cached(n, p, convs, fixed_items):
             warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     lines = list(lines)
     for conv in convs or (None,):  # the strongest warning of each convention
-        mine = [w for w in ours if conv is None or f"({conv})" in str(w.message)]
+        mine = [w for w in ours if conv is None or getattr(w.message, "convention", None) == conv]
         if mine:
-            worst = max(mine, key=lambda w: _number(str(w.message)))
+            worst = max(mine, key=lambda w: strength(w.message))
             lines.append(f"validity [{conv or 'all'}]: {worst.message}")
     return FigureResult(n, fig, "\n".join(lines), data, convs, p, fixed)
 

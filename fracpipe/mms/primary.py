@@ -33,7 +33,7 @@ from ..resonances import RESONANCES
 from .conventions import Convention, resolve
 from .modal import Reduction
 from .slowflow import DuffingFlow, duffing_states
-from .validity import check_amplitudes, check_linear, collected, nonlinear_shift
+from .validity import Where, check_amplitudes, check_linear, collected, nonlinear_shift
 
 __all__ = ["PrimaryResonance", "primary"]
 
@@ -70,7 +70,7 @@ class PrimaryResonance:
     # ------------------------------------------------------------------ helpers
     @property
     def where(self):
-        return f"primary resonance of mode {self.mode} ({self.convention.name})"
+        return Where(f"primary resonance of mode {self.mode} ({self.convention.name})", self.convention.name)
 
     def nonlinear_shift(self, a):
         """The relative nonlinear frequency shift k a²/ω_e² at amplitude(s) ``a``: the number the
@@ -301,7 +301,7 @@ def primary(model: Model, mode: int = 1, *, convention=None) -> PrimaryResonance
         raise ValueError(f"mode {mode} is not excited: its mode shape is orthogonal to the force at "
                          f"xi0={checks.show(model.params.xi0)}")
     kappa, mu = red.d.real / 2.0 + red.kappa_shift, red.d.imag / 2.0
-    where = f"primary resonance of mode {mode} ({conv.name})"
+    where = Where(f"primary resonance of mode {mode} ({conv.name})", conv.name)
     check_linear(red.omega_e, red.d.real / 2.0, mu, where)
     return PrimaryResonance(model=model, mode=mode, convention=conv, reduction=red, omega=red.omega_e,
                             k=red.n / 8.0, kappa=kappa, mu=mu, f_unit=conv.force_factor * f_r)

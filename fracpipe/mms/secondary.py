@@ -32,7 +32,7 @@ from ..curves import Branches, ResponseCurve
 from ..model.galerkin import Model
 from .conventions import Convention, Hard, resolve
 from .modal import Reduction, hard_operator, secondary_terms
-from .validity import check_hard, check_linear, collected, nonlinear_shift
+from .validity import Where, check_hard, check_linear, collected, nonlinear_shift
 
 __all__ = ["SecondaryResonance", "force_from_Lambda", "Lambda_from_force", "excitation"]
 
@@ -116,7 +116,7 @@ class SecondaryResonance:
 
     @property
     def where(self):
-        return f"{self.kind} of mode {self.mode} ({self.convention.name})"
+        return Where(f"{self.kind} of mode {self.mode} ({self.convention.name})", self.convention.name)
 
     # the subclasses name their row of the resonance table (``resonance``) and define Omega(sigma)
     @property

@@ -26,14 +26,42 @@ import warnings
 
 import numpy as np
 
-__all__ = ["ValidityWarning", "LIMIT", "nonlinear_shift", "warn", "check_linear", "check_hard", "check_amplitudes", "collected"]
+__all__ = ["ValidityWarning", "Where", "LIMIT", "nonlinear_shift", "warn", "check_linear", "check_hard",
+           "check_amplitudes", "collected", "strength"]
 
 #: Above this fraction of ω_n² a first-order term is no longer small.
 LIMIT = 0.2
 
 
 class ValidityWarning(UserWarning):
-    """The first-order multiple-scales ordering is strained where this result was computed."""
+    """The first-order multiple-scales ordering is strained where this result was computed.
+
+    Attributes
+    ----------
+    quantity : str
+        What is not small: ``"damping"``, ``"stiffness shift"``, ``"hard nonlinearity"`` or
+        ``"nonlinear frequency shift"``.
+    value, limit : float
+        Its value (a fraction of ω_n²) and :data:`LIMIT`.
+    where : str
+        The analysis (resonance, mode and convention, or the sweep).
+    convention : str or None
+        The convention of the analysis.
+    """
+
+    def __init__(self, message, *, quantity=None, value=float("nan"), limit=LIMIT, where="", convention=None):
+        super().__init__(message)
+        self.quantity, self.value, self.limit = quantity, float(value), float(limit)
+        self.where, self.convention = str(where), convention
+
+
+class Where(str):
+    """The name of an analysis for messages, with its convention attached (not parsed from text)."""
+
+    def __new__(cls, text, convention=None):
+        obj = super().__new__(cls, text)
+        obj.convention = convention
+        return obj
 
 
 _PACKAGE = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -49,9 +77,11 @@ def _user_level():
     return level
 
 
-def warn(message):
-    """Issue a :class:`ValidityWarning` attributed to the user's code."""
-    warnings.warn(message, ValidityWarning, stacklevel=_user_level())
+def warn(message, *, quantity=None, value=float("nan"), where=""):
+    """Issue a :class:`ValidityWarning` attributed to the user's code, with its fields."""
+    w = ValidityWarning(message, quantity=quantity, value=value, where=where,
+                        convention=getattr(where, "convention", None))
+    warnings.warn(w, stacklevel=_user_level())
 
 
 def check_linear(omega_e, kappa, mu, where: str):
@@ -66,7 +96,8 @@ def check_linear(omega_e, kappa, mu, where: str):
     if worst > LIMIT:
         which = "damping mu/omega^2" if zeta >= delta else "stiffness shift |kappa|/omega^2"
         warn(f"{where}: the {which} is {worst:.3g} (above {LIMIT:g}); the first-order expansion "
-             f"assumes it small, so expect errors of that order")
+             f"assumes it small, so expect errors of that order",
+             quantity="damping" if zeta >= delta else "stiffness shift", value=worst, where=where)
 
 
 def check_hard(ratio, where: str):
@@ -74,7 +105,8 @@ def check_hard(ratio, where: str):
     r = float(np.max(ratio))
     if r > LIMIT:
         warn(f"{where}: the cubic term changes the hard response at Omega by {r:.3g} of its size (above "
-             f"{LIMIT:g}); the first-order expansion assumes that response weakly nonlinear")
+             f"{LIMIT:g}); the first-order expansion assumes that response weakly nonlinear",
+             quantity="hard nonlinearity", value=r, where=where)
 
 
 def nonlinear_shift(k, omega_e, a):
@@ -92,7 +124,7 @@ def check_amplitudes(k, omega_e, a, where: str):
     if shift > LIMIT:
         warn(f"{where}: the nonlinear frequency shift 3c_n2 a^2/(8 omega_n^2) reaches {shift:.3g} at "
              f"a = {a_max:.4g} (above {LIMIT:g}); the first-order expansion assumes it small, so "
-             f"expect errors of that order")
+             f"expect errors of that order", quantity="nonlinear frequency shift", value=shift, where=where)
 
 
 @contextlib.contextmanager
@@ -110,18 +142,15 @@ def collected(where: str):
         warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     ours = [w for w in caught if issubclass(w.category, ValidityWarning)]
     if ours:
-        worst = max(ours, key=lambda w: _number(str(w.message)))
+        worst = max(ours, key=lambda w: strength(w.message))
         text = str(worst.message).split(": ", 1)[-1]
         count = f" (the strongest of {len(ours)} warnings)" if len(ours) > 1 else ""
-        warn(f"{where}{count}: {text}")
+        conv = getattr(worst.message, "convention", None)
+        warn(f"{where}{count}: {text}", quantity=getattr(worst.message, "quantity", None),
+             value=strength(worst.message), where=Where(where, getattr(where, "convention", conv)))
 
 
-def _number(text):
-    """The first 'is X' / 'reaches X' number of a warning text (for picking the strongest)."""
-    for key in (" reaches ", " is "):
-        if key in text:
-            try:
-                return float(text.split(key, 1)[1].split()[0])
-            except ValueError:
-                pass
-    return 0.0
+def strength(w) -> float:
+    """The value of a :class:`ValidityWarning` (for picking the strongest; NaN counts as 0)."""
+    v = getattr(w, "value", float("nan"))
+    return 0.0 if not np.isfinite(v) else float(v)
