@@ -7,7 +7,7 @@ exclude_patterns: [_build, book/_ext, .mathjax, .pytest_cache, .hypothesis, .ben
 
 execute:
   execute_notebooks: force
-  timeout: 120
+  timeout: 300
   allow_errors: false
 
 parse:

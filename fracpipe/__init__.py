@@ -23,6 +23,9 @@ The parts, in the order a computation goes through them
 :mod:`fracpipe.methods`
     One resonance, three methods: ``.frequency_response(..., method="mms" | "hb" |
     "simulate")`` and ``.force_response`` on every resonance object, with the same columns.
+:mod:`fracpipe.compare`
+    The methods side by side: one method's error along another's curve, states checked by
+    time integration.
 :mod:`fracpipe.curves`
     What every analysis returns: :class:`Branches` and :class:`ResponseCurve`, with
     stability and a CSV writer.
@@ -36,6 +39,8 @@ The parts, in the order a computation goes through them
     The command line, ``python -m fracpipe``.
 :mod:`fracpipe.checks`
     The input checks every part shares.
+:mod:`fracpipe.output`
+    Files written whole or not at all, and the output-path policy.
 """
 from . import checks
 from .curves import Branches, ResponseCurve
@@ -55,7 +60,8 @@ __all__ = [
 ]
 __version__ = "0.2.0"
 
-_LAZY = ("figures", "hb", "maps", "cli", "mms", "model", "simulate", "curves", "methods", "resonances")
+_LAZY = ("figures", "hb", "maps", "cli", "mms", "model", "simulate", "curves", "methods", "resonances", "compare",
+         "output")
 
 
 def __getattr__(name):  # the heavier parts load on first use (matplotlib for figures)

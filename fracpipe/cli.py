@@ -7,12 +7,13 @@ before any computation; an existing output file is overwritten.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
 
 import numpy as np
 
 from . import checks
-from .curves import writable_path
+from .output import atomic, check_path
 from .mms import CONVENTIONS, DEFAULT
 from .model import Model, Params
 
@@ -54,7 +55,8 @@ def _add_params(p, defaults=True):
         g.add_argument(f"--{name.replace('_', '-')}", dest=name, type=_number,
                        default=getattr(d, name) if defaults else None,
                        help=f"{name} (default {getattr(d, name):g})" if defaults else name)
-    g.add_argument("--n-modes", type=_count, default=2, help="Galerkin modes (default 2)")
+    if defaults:                    # a paper figure fixes its own number of modes (its caption's)
+        g.add_argument("--n-modes", type=_count, default=2, help="Galerkin modes (default 2)")
 
 
 def _params(ns):
@@ -63,7 +65,7 @@ def _params(ns):
 
 def _output(path, flag):
     try:
-        return writable_path(path, flag)
+        return check_path(path, flag)
     except ValueError as e:
         raise CLIError(str(e)) from None
 
@@ -82,7 +84,7 @@ def _progress(i, n, label):
 def cmd_figure(ns):
     if not 2 <= ns.number <= 26:
         raise CLIError(f"figure: N={ns.number} is outside the valid range [2, 26]")
-    out = ns.out or f"paper-fig-{ns.number}.png"
+    out = f"paper-fig-{ns.number}.png" if ns.out is None else ns.out
     ext = out.rsplit(".", 1)[-1].lower() if "." in out else ""
     if ext not in ("png", "svg", "pdf"):
         raise CLIError(f"figure: --out={out!r} must end in .png, .svg or .pdf")
@@ -118,7 +120,7 @@ def _param_default(name):
 def cmd_curve(ns):
     from .mms import primary, subharmonic, superharmonic
 
-    if ns.csv:
+    if ns.csv is not None:
         _output(ns.csv, "--csv")
     p = _params(ns)
     model = Model(p, n_modes=ns.n_modes)
@@ -163,7 +165,7 @@ def cmd_curve(ns):
     header = (f"fracpipe {kind} resonance, mode {ns.mode}, {method}; all quantities dimensionless (Eq. (10)): "
               "a = modal amplitude of psi_n, sigma = detuning, F = force amplitude F-bar, Lambda = hard-excitation "
               "amplitude\nparams: " + ", ".join(f"{k}={getattr(p, k):g}" for k in PARAM_FLAGS))
-    if ns.csv:
+    if ns.csv is not None:
         b.to_csv(ns.csv, header=header)
         print(f"wrote {ns.csv} ({int(np.isfinite(b.a).sum())} points)")
     else:
@@ -219,7 +221,7 @@ def _exact_curve(ns, model):
 def cmd_simulate(ns):
     from .simulate import check_run, steady_response
 
-    if ns.csv:
+    if ns.csv is not None:
         _output(ns.csv, "--csv")
     p = _params(ns)
     model = Model(p, n_modes=ns.n_modes)
@@ -255,10 +257,11 @@ def cmd_simulate(ns):
     except ValueError as e:
         raise CLIError("simulate: " + str(e).replace("pass max_steps=", "pass --max-steps")) from None
     y0 = v0 = None
-    lines = ["Omega,sigma(Omega-omega_1),mode,amplitude,drift,success"]
-    out = open(ns.csv, "w") if ns.csv else sys.stdout
-    try:
-        out.write(lines[0] + "\n")
+    header = "Omega,sigma(Omega-omega_1),mode,amplitude,drift,success\n"
+    # to --csv: streamed into a temporary file that replaces the destination only when the whole
+    # sweep has succeeded (an error or Ctrl-C leaves the old file as it was)
+    with (atomic(ns.csv, "--csv") if ns.csv is not None else contextlib.nullcontext(sys.stdout)) as out:
+        out.write(header)
         for i, W in enumerate(Omegas):
             ss = steady_response(model, ns.F, W, settle_periods=ns.settle, measure_periods=ns.measure,
                                  steps_per_period=ns.steps, y0=y0, v0=v0, method=ns.method, **limits)
@@ -268,10 +271,7 @@ def cmd_simulate(ns):
                           f"{int(ss.success)}\n")
             out.flush()
             _progress(i, len(Omegas), "simulate")
-    finally:
-        if ns.csv:
-            out.close()
-    if ns.csv:
+    if ns.csv is not None:
         print(f"wrote {ns.csv}")
 
 
@@ -345,7 +345,7 @@ def main(argv=None):
         if getattr(ns, "n_modes", 1) < 1:
             raise CLIError(f"--n-modes={ns.n_modes} is outside the valid range [1, inf)")
         ns.func(ns)
-    except (CLIError, ValueError) as e:
+    except (CLIError, ValueError, OSError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

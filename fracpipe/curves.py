@@ -9,38 +9,27 @@ from __future__ import annotations
 
 import csv
 import io
-import os
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from . import checks
+from .output import check_path, write_text
 
 __all__ = ["Branches", "ResponseCurve", "writable_path"]
 
 
 def writable_path(path, name="path"):
-    """Check that ``path`` can be written as a file, before any long computation.
+    """Check that ``path`` can be written as a file, before any long computation
+    (:func:`fracpipe.output.check_path`: regular files only; an existing file is replaced whole).
 
     Raises
     ------
     ValueError
-        If ``path`` is a directory, its directory does not exist, or it cannot be written.
-        An existing file is overwritten.
+        If ``path`` is empty, ends in a separator, is a directory, a FIFO or a device, its
+        directory does not exist, or it cannot be written.
     """
-    path = os.fspath(path)
-    if not path:
-        raise ValueError(f"{name}='' is not a file name")
-    if os.path.isdir(path):
-        raise ValueError(f"{name}={path!r} is a directory: give a file name")
-    parent = os.path.dirname(os.path.abspath(path))
-    if not os.path.isdir(parent):
-        raise ValueError(f"{name}={path!r}: the directory {parent!r} does not exist")
-    if os.path.exists(path) and not os.access(path, os.W_OK):
-        raise ValueError(f"{name}={path!r} exists and is not writable")
-    if not os.path.exists(path) and not os.access(parent, os.W_OK):
-        raise ValueError(f"{name}={path!r}: the directory {parent!r} is not writable")
-    return path
+    return check_path(path, name)
 
 
 def _write(rows, columns, path, header):
@@ -57,8 +46,7 @@ def _write(rows, columns, path, header):
     if hasattr(path, "write"):
         path.write(text)
         return None
-    with open(writable_path(path), "w") as fh:
-        fh.write(text)
+    write_text(path, text)
     return None
 
 
@@ -176,6 +164,9 @@ class ResponseCurve:
     extra : dict of str to ndarray, optional
         Further columns, one value per point (harmonic balance and time integration: the other
         harmonics and modes, ``a{mode}_{harmonic}``); written by ``to_csv(extra=True)``.
+    resonance : Resonance, optional
+        The row of :data:`fracpipe.resonances.RESONANCES` the curve belongs to (which harmonic
+        ``a`` is), set by the resonances' methods.
     """
 
     x: np.ndarray
@@ -189,6 +180,7 @@ class ResponseCurve:
     undetermined: np.ndarray = field(default=None, repr=False)
     breaks: np.ndarray = field(default_factory=lambda: np.zeros(0, int), repr=False)
     extra: dict = field(default_factory=dict, repr=False, compare=False)
+    resonance: object = field(default=None, repr=False, compare=False)
 
     def __post_init__(self):
         x, a, st = (np.asarray(v) for v in (self.x, self.a, self.stable))

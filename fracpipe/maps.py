@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import checks
-from .curves import writable_path
+from .output import write_text
 from .model.galerkin import Model
 from .model.params import Params
 from .parallel import check_executor, map_items
@@ -102,8 +102,10 @@ class Map:
         text = "\n".join(lines) + "\n"
         if path is None:
             return text
-        with open(writable_path(path), "w") as fh:
-            fh.write(text)
+        if hasattr(path, "write"):
+            path.write(text)
+            return None
+        write_text(path, text)
         return None
 
     def plot(self, ax=None, *, title=None, colorbar=True):

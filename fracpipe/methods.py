@@ -174,4 +174,4 @@ def _simulate(res, along, span, *, F=None, sigma=None, n=15, settle_periods=SETT
     settled = np.array([p[2] for p in pts], bool)
     return ResponseCurve(x=order_x, a=np.array([p[1] for p in pts]), stable=settled, name=along,
                          a_name=r.component, undetermined=~settled, breaks=np.array(breaks, int), extra=extra,
-                         source=(up, down))
+                         source=(up, down), resonance=r)

@@ -133,3 +133,23 @@ def test_the_command_line_takes_the_three_methods(tmp_path):
     r = subprocess.run([sys.executable, "-m", "fracpipe", "curve", "primary", "--method", "hb", "--convention",
                         "paper"], capture_output=True, text=True)
     assert r.returncode == 2 and "mms only" in r.stderr
+
+
+def test_compare_helpers():
+    from fracpipe import Branches, ResponseCurve, compare
+    c = ResponseCurve(x=np.array([0.0, 1.0, 2.0]), a=np.array([1.0, 2.0, 4.0]), stable=np.array([True, False, True]))
+    b = Branches(x=c.x, a=np.array([[1.1, 3.0], [1.0, 2.2], [np.nan, np.nan]]),
+                 stable=np.array([[True, False], [True, False], [False, False]]))
+    np.testing.assert_allclose(compare.error_along(c, b), [0.1, 0.1, np.nan])
+    with pytest.raises(ValueError, match="abscissae"):
+        compare.error_along(c, Branches(x=c.x[:2], a=b.a[:2], stable=b.stable[:2]))
+    with pytest.raises(ValueError, match="harmonic-balance curve"):
+        compare.check_by_simulation(c, [0.0])
+    # a superharmonic HB curve: the resonant component is 3 Omega (from the curve's resonance)
+    m = Model(Params(u=3.0, alpha=0.5), n_modes=1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        F = float(superharmonic(m, Lambda=0.5).force(0.0))
+    curve = superharmonic(m, F=F).frequency_response((-0.3, 0.3), method="hb")
+    (row,) = compare.check_by_simulation(curve, [0.0], settle_periods=60, steps_per_period=1024)
+    assert row.stable and row.confirmed and abs(row.deviation) < 0.005

@@ -14,6 +14,8 @@ the printed equations (``"paper"``, the reproduction) beside the corrected analy
 """
 from __future__ import annotations
 
+import os
+
 import dataclasses
 import warnings
 from dataclasses import dataclass, field
@@ -83,9 +85,16 @@ class FigureResult:
         return ", ".join(self.conventions) if self.conventions else "same"
 
     def savefig(self, path, **kwargs):
-        """Write the figure (png, svg, pdf …) rendered under the book's style, whatever the user's matplotlibrc."""
-        with style.context():
-            self.fig.savefig(path, **kwargs)
+        """Write the figure (png, svg, pdf …) rendered under the book's style, whatever the user's
+        matplotlibrc; a file is replaced whole or not at all (:mod:`fracpipe.output`)."""
+        from ..output import atomic
+        if hasattr(path, "write"):
+            with style.context():
+                self.fig.savefig(path, **kwargs)
+            return
+        fmt = kwargs.pop("format", None) or os.path.splitext(os.fspath(path))[1].lstrip(".").lower() or "png"
+        with atomic(path, "path", binary=True) as fh, style.context():
+            self.fig.savefig(fh, format=fmt, **kwargs)
 
 
 @dataclass(frozen=True)

@@ -110,7 +110,7 @@ def curve(branch, kind, mode, name="sigma"):
     xmap = (lambda W: r.sigma(np.asarray(W, float), w)) if name == "sigma" else None
     c = branch.curve(mode, r.harmonic, x=xmap, name=name)
     ex = extras(branch.states, model, r.period) if model is not None else {}
-    return dataclasses.replace(c, source=branch, a_name=r.component, extra=ex)
+    return dataclasses.replace(c, source=branch, a_name=r.component, extra=ex, resonance=r)
 
 
 def start_state(model: Model, F, Omega, *, period=1, guess=None, mode=1, harmonic=1) -> PeriodicState:
@@ -326,7 +326,8 @@ def force_branch(model: Model, sigma, F_max, *, kind="primary", mode=1, ds_max=N
 
 def _empty(kind):
     r = resonance(kind)
-    return ResponseCurve(np.zeros(0), np.zeros(0), np.zeros(0, bool), name=r.detuning, a_name=r.component)
+    return ResponseCurve(np.zeros(0), np.zeros(0), np.zeros(0, bool), name=r.detuning, a_name=r.component,
+                         resonance=r)
 
 
 def frequency_response(model: Model, F, sigma_range, *, kind="primary", mode=1, ds_max=None,

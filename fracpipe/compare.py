@@ -1,0 +1,86 @@
+"""Comparing the methods: one method's error along another's curve, and states checked by time integration.
+
+The chapters that set multiple scales, harmonic balance and time integration side by side use
+these two helpers, so that the comparison is written once:
+
+* :func:`error_along` — the relative error of a set of steady states (a
+  :class:`~fracpipe.curves.Branches`, e.g. the MMS at the curve's detunings) against a curve
+  (e.g. the exact HB one), each point compared with the state of the same stability nearest to it;
+* :func:`check_by_simulation` — time integrations started on states of a harmonic-balance
+  curve: a stable state must stay (within ``tol``), an unstable one must leave (by more than
+  ``leave``).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import checks
+from .curves import Branches, ResponseCurve
+
+__all__ = ["error_along", "check_by_simulation", "Check"]
+
+
+def error_along(curve: ResponseCurve, branches: Branches, skip=0) -> np.ndarray:
+    """|a_branch/a_curve − 1| at each point of ``curve``, against the state of ``branches`` (at
+    the same abscissae) that has the point's stability and is nearest to it; NaN where there
+    is none.  ``skip`` leaves out the first columns of ``branches`` (e.g. the subharmonic's
+    trivial state)."""
+    if not isinstance(curve, ResponseCurve) or not isinstance(branches, Branches):
+        raise ValueError("error_along compares a ResponseCurve with a Branches")
+    if branches.a.shape[0] != curve.x.size:
+        raise ValueError(f"branches must be computed at the curve's {curve.x.size} abscissae, got "
+                         f"{branches.a.shape[0]}")
+    skip = checks.integer(skip, "skip", 0, branches.a.shape[1])
+    a, st = branches.a[:, skip:], branches.stable[:, skip:]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        d = np.abs(a / curve.a[:, None] - 1.0)
+    d = np.where((st == curve.stable[:, None]) & np.isfinite(a), d, np.inf)
+    out = np.min(d, axis=1) if d.shape[1] else np.full(curve.x.size, np.inf)
+    return np.where(np.isfinite(out), out, np.nan)
+
+
+@dataclass(frozen=True)
+class Check:
+    """One state of a curve checked by time integration."""
+
+    x: float
+    a: float
+    stable: bool
+    a_sim: float
+    deviation: float
+    confirmed: bool
+
+
+def check_by_simulation(curve: ResponseCurve, picks, *, settle_periods=150, measure_periods=10,
+                        steps_per_period=256, tol=0.005, leave=0.05) -> list:
+    """Integrate in time from the states of a harmonic-balance curve nearest the abscissae
+    ``picks`` and measure the resonant component (the curve's resonance says which harmonic).
+
+    Returns
+    -------
+    list of Check
+        ``confirmed``: a stable state stayed within ``tol`` (relative), an unstable one moved by
+        more than ``leave``.
+    """
+    from .simulate import steady_response
+    if not isinstance(curve, ResponseCurve) or curve.resonance is None or curve.source is None \
+            or not hasattr(curve.source, "states"):
+        raise ValueError("check_by_simulation takes a harmonic-balance curve from a resonance's "
+                         "frequency_response(..., method='hb')")
+    r = curve.resonance
+    out = []
+    for s in checks.real_array(picks, "picks", ndim=1):
+        i = int(np.argmin(np.abs(curve.x - s) + 1e9 * (~np.isfinite(curve.a))))
+        st = curve.source.states[i]
+        y0, v0 = st.initial_state()
+        run = steady_response(st.model, st.F, st.Omega, settle_periods=settle_periods,
+                              measure_periods=measure_periods * r.period, steps_per_period=steps_per_period,
+                              order=r.harmonic / r.period, y0=y0, v0=v0)
+        a_sim = float(run.amplitude[0, 0])
+        dev = a_sim / curve.a[i] - 1.0
+        stable = bool(curve.stable[i])
+        out.append(Check(float(curve.x[i]), float(curve.a[i]), stable, a_sim, float(dev),
+                         bool(abs(dev) < tol if stable else abs(dev) > leave)))
+    return out

@@ -1,0 +1,110 @@
+"""Files the package writes: one output-path policy, and atomic replacement.
+
+No data is lost: a file is replaced whole or not at all.  Every CSV and figure that
+``fracpipe`` or its command line writes goes to a temporary file in the destination's folder
+and is moved into place with :func:`os.replace` only when complete; on any failure, an
+interrupt included, the temporary file is removed and the old file is untouched.
+
+The policy, checked before anything is computed (:func:`check_path`): the destination is a
+regular file or does not exist yet, in an existing, writable folder; an empty name, a name
+ending in a path separator, a folder, a FIFO, a device or a socket are refused.  An
+``OSError`` while writing (a full disk, a file-size limit) becomes one ``OSError`` naming the
+option and the system's reason.
+"""
+from __future__ import annotations
+
+import contextlib
+import os
+import stat
+import tempfile
+
+__all__ = ["check_path", "atomic", "write_text"]
+
+
+def check_path(path, name="path") -> str:
+    """Check that ``path`` may be written as a file, before any long computation; return it.
+
+    Raises
+    ------
+    ValueError
+        An empty name, a trailing separator, a folder, an existing file that is not a regular
+        one (FIFO, device, socket), a missing or unwritable folder, or an unwritable file.
+    """
+    try:
+        path = os.fspath(path)
+    except TypeError:
+        raise ValueError(f"{name} must be a file name (str or path-like), got {type(path).__name__}") from None
+    if not isinstance(path, str):
+        path = os.fsdecode(path)
+    if not path:
+        raise ValueError(f"{name}='' is not a file name")
+    if path.endswith(("/", os.sep)) or (os.altsep and path.endswith(os.altsep)):
+        raise ValueError(f"{name}={path!r} ends in a path separator: give a file name, not a folder")
+    if os.path.isdir(path):
+        raise ValueError(f"{name}={path!r} is a directory: give a file name")
+    if os.path.lexists(path):
+        try:
+            mode = os.stat(path).st_mode
+        except OSError as e:
+            raise ValueError(f"{name}={path!r} cannot be inspected: {e.strerror}") from None
+        if not stat.S_ISREG(mode):
+            kind = ("a FIFO" if stat.S_ISFIFO(mode) else "a device" if stat.S_ISCHR(mode) or stat.S_ISBLK(mode)
+                    else "a socket" if stat.S_ISSOCK(mode) else "not a regular file")
+            raise ValueError(f"{name}={path!r} is {kind}: only regular files are written")
+        if not os.access(path, os.W_OK):
+            raise ValueError(f"{name}={path!r} exists and is not writable")
+    parent = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(parent):
+        raise ValueError(f"{name}={path!r}: the directory {parent!r} does not exist")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise ValueError(f"{name}={path!r}: the directory {parent!r} is not writable")
+    return path
+
+
+@contextlib.contextmanager
+def atomic(path, name="path", binary=False):
+    """A file object for writing ``path`` whole or not at all (module text).
+
+    The destination is checked (:func:`check_path`); a symbolic link to a regular file is
+    written through (its target is replaced).  The new file gets the old one's permissions,
+    or the usual ones for a new file.
+    """
+    path = check_path(path, name)
+    target = os.path.realpath(path) if os.path.islink(path) else path
+    folder = os.path.dirname(os.path.abspath(target))
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{os.path.basename(target)}.", suffix=".part", dir=folder)
+    except OSError as e:
+        raise OSError(e.errno, f"{name}={path!r} could not be written: {e.strerror}") from None
+    try:
+        try:
+            mode = stat.S_IMODE(os.stat(target).st_mode) if os.path.exists(target) else 0o666 & ~_umask()
+            os.chmod(tmp, mode)
+            with os.fdopen(fd, "wb" if binary else "w", encoding=None if binary else "utf-8") as fh:
+                fd = None
+                yield fh
+                fh.flush()
+                os.fsync(fh.fileno())
+            os.replace(tmp, target)
+            tmp = None
+        except OSError as e:
+            raise OSError(e.errno, f"{name}={path!r} could not be written: {e.strerror or e}") from None
+    finally:
+        if fd is not None:
+            with contextlib.suppress(OSError):
+                os.close(fd)
+        if tmp is not None:
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
+
+
+def write_text(path, text, name="path"):
+    """Write ``text`` to ``path`` atomically (:func:`atomic`)."""
+    with atomic(path, name) as fh:
+        fh.write(text)
+
+
+def _umask():
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
