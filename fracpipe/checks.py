@@ -33,10 +33,7 @@ def show(v) -> str:
     if isinstance(v, (numbers.Integral, np.integer)):
         return str(int(v))
     if isinstance(v, (numbers.Real, np.floating)):
-        f = float(v)
-        if f.is_integer() and abs(f) < 1e15:
-            return str(int(f))
-        return repr(f)
+        return repr(float(v))                  # as given: 2.0 stays 2.0, 1e300 stays 1e+300
     text = repr(v)
     return text if len(text) <= 60 else text[:57] + "..."
 

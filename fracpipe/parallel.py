@@ -45,7 +45,12 @@ PROGRESS_AFTER = 2.0
 
 def check_executor(executor):
     """``executor`` itself when it is None or a :class:`concurrent.futures.Executor`; a ValueError otherwise."""
-    if executor is None or isinstance(executor, concurrent.futures.Executor):
+    if executor is None:
+        return executor
+    if isinstance(executor, concurrent.futures.Executor):
+        if any(getattr(executor, a, False) is True for a in ("_shutdown", "_shutdown_thread", "_broken")):
+            raise ValueError(f"executor={type(executor).__name__} has been shut down (or is broken): "
+                             "pass a running Executor, or None for serial")
         return executor
     raise ValueError(f"executor must be a concurrent.futures.Executor (a ProcessPoolExecutor, or Dask's "
                      f"Client.get_executor()) or None for serial, got {type(executor).__name__}")
@@ -164,7 +169,10 @@ def map_items(fn, items, *, executor=None, chunksize=None, progress=None, desc="
                 _take(_run_chunk(fn, [items[i] for i in idx], idx))
                 _tick(k + 1)
         else:
-            futures = [executor.submit(_run_chunk, fn, [items[i] for i in idx], idx) for idx in chunks]
+            try:
+                futures = [executor.submit(_run_chunk, fn, [items[i] for i in idx], idx) for idx in chunks]
+            except RuntimeError as e:              # shut down meanwhile ("cannot schedule new futures")
+                raise ValueError(f"executor={type(executor).__name__} refused the work: {e}") from None
             try:
                 for k, fut in enumerate(concurrent.futures.as_completed(futures)):
                     _take(fut.result())

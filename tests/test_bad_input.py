@@ -189,6 +189,21 @@ API = [
     ("hb-continue-param", lambda: hb.continue_curve(hb.solve(M1, 10.0, 3.0), "bogus", 4.0), "param"),
     ("hb-continue-state", lambda: hb.continue_curve(None, "Omega", 4.0), "state"),
     ("hb-force-response-sub", lambda: hb.force_branch(M1, 0.0, 10.0, kind="subharmonic"), "subharmonic"),
+    # ---- objects and options outside the main parameters (Hardening II)
+    ("free-decay-none", lambda: free_decay(None), "model"),
+    ("floquet-none", lambda: hb.floquet(None), "state"),
+    ("continue-direction-0", lambda: hb.continue_curve(hb.solve(M1, 10.0, 3.0), "Omega", 4.0, direction=0),
+     "direction"),
+    ("continue-bounds-reversed", lambda: hb.continue_curve(hb.solve(M1, 10.0, 3.0), "Omega", 4.0, bounds=(5, 2)),
+     "bounds"),
+    ("integrate-max-memory-str", lambda: integrate(M1, 1.0, 0.01, max_memory="1GB"), "max_memory"),
+    ("integrate-max-memory-nan", lambda: integrate(M1, 1.0, 0.01, max_memory=NAN), "max_memory"),
+    ("integrate-tol-str", lambda: integrate(M1, 1.0, 0.01, tol="x"), "tol"),
+    ("integrate-exponents-bad", lambda: integrate(M1, 1.0, 0.01, exponents=[-1.0]), "exponents"),
+    ("n-modes-float-shown-as-given", lambda: Model(Params(), n_modes=2.5), "n_modes=2.5"),
+    ("primary-eigenvalues-at-rest-valid", lambda: PR.eigenvalues(0.0, 0.0), None),
+    ("primary-jacobian-at-rest-finite", lambda: PR.jacobian(0.0, 0.0), None),
+    ("executor-shut-down", lambda: _shut_down_map(), "executor"),
     # ---- figures, physical pipe, curves
     ("figure-0", lambda: paper_figure(0), "n"),
     ("figure-27", lambda: paper_figure(27), "n"),
@@ -239,6 +254,14 @@ def classify(call, fragment):
     if fragment is not None:
         return "accepted"
     return "ok" if _finite(out) else "silent"
+
+
+def _shut_down_map():
+    import concurrent.futures
+    ex = concurrent.futures.ThreadPoolExecutor(1)
+    ex.shutdown()
+    from fracpipe import maps
+    return maps.stable_count("primary", ("sigma", [0.0, 0.1]), ("F", [10.0]), n_modes=1, executor=ex)
 
 
 @pytest.mark.parametrize("name, call, fragment", API, ids=[c[0] for c in API])

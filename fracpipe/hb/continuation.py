@@ -292,9 +292,15 @@ def continue_curve(state: PeriodicState, param="Omega", stop=None, *, ds=None, d
         lo, hi = sorted((p0 - 0.5 * (stop - p0), stop))
     else:
         lo, hi = checks.real_array(bounds, "bounds", shape=(2,))
+        if not lo < hi:
+            raise ValueError(f"bounds={checks.show(tuple(bounds))} must be increasing (lo < hi)")
+        if not lo <= p0 <= hi:
+            raise ValueError(f"bounds={checks.show(tuple(bounds))} must contain the start's {param}={p0:.8g}")
     if param == "Omega":
         lo = max(lo, 1e-9)
-    sign = np.sign(stop - p0) if direction is None else float(np.sign(checks.real(direction, "direction")))
+    if direction is not None and checks.real(direction, "direction") not in (1.0, -1.0):
+        raise ValueError(f"direction={checks.show(direction)} must be +1 or -1 (the initial direction of {param})")
+    sign = np.sign(stop - p0) if direction is None else float(direction)
     if not isinstance(stability, (bool, np.bool_)):
         raise ValueError(f"stability={checks.show(stability)} must be True or False")
     prob = _Problem(state, param, bool(stability))

@@ -261,17 +261,22 @@ class DuffingFlow:
         return mu**2 + P**2 - 2.0 * self.k * x * P > 0
 
     def jacobian(self, a, sigma):
-        """Jacobian of the slow flow (a, γ) at a steady state (a, σ), shape (..., 2, 2)."""
-        a = np.asarray(a, dtype=float)
-        kappa, mu, _ = self.coefficients(np.asarray(sigma, float))
+        """Jacobian of the slow flow (a, γ) at a steady state (a, σ), shape (..., 2, 2).
+
+        At a = 0 (the unforced trivial state, where the polar form is singular) it is the
+        Cartesian linearisation, [[−μ, −P], [P, −μ]]/ω, with the same eigenvalues (−μ ± iP)/ω.
+        """
+        a, sigma = np.broadcast_arrays(np.asarray(a, dtype=float), np.asarray(sigma, float))
+        kappa, mu, _ = self.coefficients(sigma)
         x = a * a
-        P = self.omega * np.asarray(sigma, float) - kappa - self.k * x
+        P = self.omega * sigma - kappa - self.k * x
         w = self.omega
+        zero = a == 0.0
         J = np.empty(a.shape + (2, 2))
         J[..., 0, 0] = -mu / w
-        J[..., 0, 1] = -a * P / w
+        J[..., 0, 1] = np.where(zero, -P / w, -a * P / w)
         with np.errstate(divide="ignore", invalid="ignore"):
-            J[..., 1, 0] = (-2.0 * self.k * a + P / a) / w
+            J[..., 1, 0] = np.where(zero, P / w, (-2.0 * self.k * a + P / np.where(zero, 1.0, a)) / w)
         J[..., 1, 1] = -mu / w
         return J
 

@@ -73,6 +73,10 @@ class Method:
 
 
 def _run_cq(model, n, h, F, Omega, y0, v0, **options):
+    if "tol" in options:
+        options["tol"] = checks.real(options["tol"], "tol", 0.0, 1e-2, lo_open=True)
+    if "exponents" in options and options["exponents"] is not None:
+        options["exponents"] = checks.real_array(options["exponents"], "exponents", 0.0, lo_open=True, ndim=1)
     b0 = options.get("b0", 64)
     if isinstance(b0, bool) or not isinstance(b0, (int, np.integer)) or b0 < 64 or b0 & (b0 - 1):
         raise ValueError(f"b0={checks.show(b0)} must be a power of two >= 64")
@@ -149,6 +153,7 @@ def check_run(model: Model, t_end, dt, *, method="cq", max_steps=None, max_memor
         raise ValueError(f"dt={checks.show(h)} is outside the accurate range of the stepper: omega_max*dt = "
                          f"{w_max * h:.3g} > {MAX_OMEGA_H:g} (omega_max = {w_max:.4g}, the fastest mode); "
                          f"use dt <= {MAX_OMEGA_H / w_max:.4g}")
+    max_memory = checks.real(max_memory, "max_memory", 0.0, lo_open=True, hint=" (bytes)")
     n = int(round(t_end / h))
     limit = default_max if max_steps is None else checks.integer(max_steps, "max_steps", 1)
     checks.limit(n, limit, f"t_end/dt with method={method!r}" + (" (O(N^2) in the steps)" if method == "gl" else ""),
