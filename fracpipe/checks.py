@@ -42,9 +42,18 @@ def interval(lo=None, hi=None, lo_open=False, hi_open=False) -> str:
     """``(0, 1]``-style text of a range (None is unbounded)."""
     left = "(" if lo is None or lo_open else "["
     right = ")" if hi is None or hi_open else "]"
-    lo_s = "-inf" if lo is None else show(lo)
-    hi_s = "inf" if hi is None else show(hi)
+    lo_s = "-inf" if lo is None else _bound(lo)
+    hi_s = "inf" if hi is None else _bound(hi)
     return f"{left}{lo_s}, {hi_s}{right}"
+
+
+def _bound(v) -> str:
+    """A range's end, compactly (0, not 0.0; the user's values are shown as given by :func:`show`)."""
+    if isinstance(v, (numbers.Real, np.floating)) and not isinstance(v, (bool, np.bool_)):
+        f = float(v)
+        if f.is_integer() and abs(f) < 1e15:
+            return str(int(f))
+    return show(v)
 
 
 def _inside(v, lo, hi, lo_open, hi_open):
