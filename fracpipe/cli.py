@@ -37,7 +37,10 @@ def _number(text):
         raise argparse.ArgumentTypeError(f"invalid float value: {text!r}") from None
     if not np.isfinite(v):
         raise argparse.ArgumentTypeError(f"{text!r} is not a finite number")
-    return v
+    try:
+        return int(text)                       # an integer as typed, so that messages show it as given
+    except ValueError:
+        return v
 
 
 def _count(text):

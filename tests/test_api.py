@@ -193,10 +193,10 @@ def test_from_physical_groups_and_the_way_back():
 
 
 @pytest.mark.parametrize("field, value, fragment", [
-    ("T", 0.0, "T=0 is outside the valid range (0, inf) (the scaling of Eq. (10) divides by the tension)"),
-    ("T", -5.0, "T=-5 is outside"), ("E", 0.0, "E=0 is outside"), ("M", -1.0, "M=-1 is outside"),
+    ("T", 0.0, "T=0.0 is outside the valid range (0, inf) (the scaling of Eq. (10) divides by the tension)"),
+    ("T", -5.0, "T=-5.0 is outside"), ("E", 0.0, "E=0.0 is outside"), ("M", -1.0, "M=-1.0 is outside"),
     ("L", float("nan"), "L=nan must be a finite number"), ("I", True, "I=True must be a real number"),
-    ("E_star", -1.0, "E_star=-1 is outside the valid range [0, inf)"), ("U", -2.0, "U=-2 is outside"),
+    ("E_star", -1.0, "E_star=-1.0 is outside the valid range [0, inf)"), ("U", -2.0, "U=-2.0 is outside"),
 ])
 def test_from_physical_refuses_bad_properties(field, value, fragment):
     with pytest.raises(ValueError) as e:
@@ -264,7 +264,7 @@ def test_overdamped_and_negative_frequency_are_refused():
     with pytest.raises(ValueError, match="overdamped"):
         primary(Model(Params(eta_bar=400.0), n_modes=1), 1)
     pr = primary(M1, 1)
-    with pytest.raises(ValueError, match=r"sigma=-5 is outside the valid range \(-3\.59"):
+    with pytest.raises(ValueError, match=r"sigma=-5.0 is outside the valid range \(-3\.59"):
         pr.amplitudes(-5.0, 10.0)
     with pytest.raises(ValueError, match="Omega must be positive"):
         superharmonic(M1, 1, Lambda=1.0).amplitudes(-4.0)

@@ -20,16 +20,16 @@ def test_defaults_are_the_papers():
 
 
 @pytest.mark.parametrize("field, value, fragment", [
-    ("alpha", 0.0, "alpha=0 is outside the valid range (0, 1]"),
+    ("alpha", 0.0, "alpha=0.0 is outside the valid range (0, 1]"),
     ("alpha", 1.2, "alpha=1.2 is outside the valid range (0, 1]"),
-    ("beta", 1.0, "beta=1 is outside the valid range (0, 1)"),
-    ("beta", 0.0, "beta=0 is outside"),
-    ("gamma", 0.0, "gamma=0 is outside the valid range (0, inf)"),
+    ("beta", 1.0, "beta=1.0 is outside the valid range (0, 1)"),
+    ("beta", 0.0, "beta=0.0 is outside"),
+    ("gamma", 0.0, "gamma=0.0 is outside the valid range (0, inf)"),
     ("eps", -1e-3, "eps=-0.001 is outside"),
-    ("xi0", 1.0, "xi0=1 is outside the valid range (0, 1)"),
-    ("chi", -1.0, "chi=-1 is outside the valid range [0, inf)"),
+    ("xi0", 1.0, "xi0=1.0 is outside the valid range (0, 1)"),
+    ("chi", -1.0, "chi=-1.0 is outside the valid range [0, inf)"),
     ("eta_bar", -0.5, "eta_bar=-0.5 is outside"),
-    ("u", -1.0, "u=-1 is outside the valid range [0, inf)"),
+    ("u", -1.0, "u=-1.0 is outside the valid range [0, inf)"),
     ("u", float("nan"), "u=nan must be a finite number"),
     ("alpha", float("inf"), "alpha=inf must be a finite number"),
     ("beta", "abc", "beta='abc' must be a real number"),

@@ -179,11 +179,11 @@ def test_continuation_in_a_parameter_and_in_force():
 
 
 @pytest.mark.parametrize("call, fragment", [
-    (lambda m: hb.solve(m, 10.0, -1.0), "Omega=-1 is outside the valid range (0, inf)"),
+    (lambda m: hb.solve(m, 10.0, -1.0), "Omega=-1.0 is outside the valid range (0, inf)"),
     (lambda m: hb.solve(m, np.nan, 6.0), "F=nan must be a finite number"),
     (lambda m: hb.solve(m, 10.0, 6.0, period=0), "period=0 is outside"),
     (lambda m: hb.solve(m, 10.0, 6.0, n_harmonics=0), "n_harmonics=0 is outside"),
-    (lambda m: hb.solve(m, 10.0, 6.0, guess=-1.0), "guess=-1 is outside"),
+    (lambda m: hb.solve(m, 10.0, 6.0, guess=-1.0), "guess=-1.0 is outside"),
     (lambda m: hb.solve("pipe", 10.0, 6.0), "model must be a fracpipe.Model"),
     (lambda m: hb.solve(Model(Params(u=3.4)), 10.0, 6.0), "u_cr1"),
     (lambda m: primary(m).frequency_response(10.0, (0.2, 0.1), method="hb"), "must be increasing"),
