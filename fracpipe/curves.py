@@ -14,7 +14,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from . import checks
-from .output import check_path, write_text
+from .output import check_path, deliver
 
 __all__ = ["Branches", "ResponseCurve", "writable_path"]
 
@@ -40,14 +40,7 @@ def _write(rows, columns, path, header):
     w.writerow(columns)
     for r in rows:
         w.writerow([f"{v:.10g}" if isinstance(v, float) else v for v in r])
-    text = buf.getvalue()
-    if path is None:
-        return text
-    if hasattr(path, "write"):
-        path.write(text)
-        return None
-    write_text(path, text)
-    return None
+    return deliver(buf.getvalue(), path)
 
 
 @dataclass(frozen=True)

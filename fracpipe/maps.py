@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import checks
-from .output import write_text
+from .output import deliver
 from .model.galerkin import Model
 from .model.params import Params
 from .parallel import check_executor, map_items
@@ -99,14 +99,7 @@ class Map:
         for j, yv in enumerate(self.y):
             for i, xv in enumerate(self.x):
                 lines.append(f"{xv:.10g},{yv:.10g},{int(self.count[j, i])},{int(self.undetermined[j, i])}")
-        text = "\n".join(lines) + "\n"
-        if path is None:
-            return text
-        if hasattr(path, "write"):
-            path.write(text)
-            return None
-        write_text(path, text)
-        return None
+        return deliver("\n".join(lines) + "\n", path)
 
     def plot(self, ax=None, *, title=None, colorbar=True):
         """The count as coloured cells with the boundaries (fold lines, existence bounds) drawn,

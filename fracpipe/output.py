@@ -18,7 +18,7 @@ import os
 import stat
 import tempfile
 
-__all__ = ["check_path", "atomic", "write_text"]
+__all__ = ["check_path", "atomic", "write_text", "deliver"]
 
 
 def check_path(path, name="path") -> str:
@@ -102,6 +102,18 @@ def write_text(path, text, name="path"):
     """Write ``text`` to ``path`` atomically (:func:`atomic`)."""
     with atomic(path, name) as fh:
         fh.write(text)
+
+
+def deliver(text, path, name="path"):
+    """What every ``to_csv`` does with its text: return it (``path`` None), write it to a file
+    object, or write the file ``path`` atomically."""
+    if path is None:
+        return text
+    if hasattr(path, "write"):
+        path.write(text)
+        return None
+    write_text(path, text, name)
+    return None
 
 
 def _umask():

@@ -124,6 +124,17 @@ class SecondaryResonance:
         """The detuning at which Ω = 0."""
         return self.resonance.sigma_min(self.reduction.omega_n)
 
+    def Omega(self, sigma):
+        """The forcing frequency at detuning σ (the resonance table's Ω(σ): 3Ω = ω_n + σ for the
+        superharmonic, Ω = 3ω_n + σ for the subharmonic resonance)."""
+        return self.resonance.Omega(sigma, self.reduction.omega_n)
+
+    @classmethod
+    def build(cls, model, mode, convention, Lambda, F, check=True):
+        """The analysis without the public factory's checks at σ = 0 when ``check`` is False (the
+        sweeps check at their own point)."""
+        return cls._create(model, mode, Lambda, convention, F, check)
+
     @classmethod
     def _create(cls, model, mode, Lambda, convention, F, check):
         """The construction both factories share (validated model, mode, convention, excitation)."""

@@ -44,14 +44,6 @@ class SubharmonicResonance(SecondaryResonance):
     #: the row of :data:`fracpipe.resonances.RESONANCES`
     resonance = RESONANCES["subharmonic"]
 
-    @classmethod
-    def build(cls, model, mode, convention, Lambda, F, check=True):
-        return cls._create(model, mode, Lambda, convention, F, check)
-
-    def Omega(self, sigma):
-        """Forcing frequency Ω = 3ω_n + σ."""
-        return self.resonance.Omega(sigma, self.reduction.omega_n)
-
     def _coefficients(self, sigma, **excitation):
         D, _, u = self._terms(sigma, **excitation)
         kappa, mu = self._linear(D)

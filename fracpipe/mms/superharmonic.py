@@ -43,14 +43,6 @@ class SuperharmonicResonance(SecondaryResonance):
     #: the row of :data:`fracpipe.resonances.RESONANCES`
     resonance = RESONANCES["superharmonic"]
 
-    @classmethod
-    def build(cls, model, mode, convention, Lambda, F, check=True):
-        return cls._create(model, mode, Lambda, convention, F, check)
-
-    def Omega(self, sigma):
-        """Forcing frequency Ω = (ω_n + σ)/3."""
-        return self.resonance.Omega(sigma, self.reduction.omega_n)
-
     def _coefficients(self, sigma, **excitation):
         D, s, _ = self._terms(sigma, **excitation)
         kappa, mu = self._linear(D)
