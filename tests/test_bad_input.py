@@ -346,3 +346,22 @@ if __name__ == "__main__":
         if key != "ok":
             print(f"{name}: {verdict}")
     print(f"API: {len(API)} cases: {counts}")
+
+
+@pytest.mark.parametrize("call, fragment", [
+    (lambda: Model(Params(u=1e300)), "u=1e+300 is outside the valid range [0, 1e+100]"),
+    (lambda: Model(Params(gamma=1e300), n_modes=64), "gamma=1e+300"),
+    (lambda: primary(M1).amplitudes(0.0, 1e200), "F=1e+200 is outside"),
+    (lambda: primary(M1).backbone(1e200), "a=1e+200"),
+    (lambda: Params.from_physical(E=1e9, E_star=1e7, alpha=0.5, I=1e-8, A=1e-4, L=1.0, M=0.5, m=1.0, U=1.0,
+                                  T=1e-310), "T=1e-310"),
+])
+def test_the_ends_of_the_float_range_are_refused_by_name(call, fragment):
+    with pytest.raises(ValueError) as e:
+        call()
+    assert fragment in str(e.value)
+
+
+def test_large_valid_values_give_finite_answers():
+    assert np.all(np.isfinite(Model(Params(gamma=1e100), n_modes=64).c1))
+    assert np.all(np.isfinite(primary(M1).amplitudes(0.0, 1e90)))

@@ -96,9 +96,10 @@ class PrimaryResonance:
         return DuffingFlow(self.omega, self.k, lambda s: (np.full(np.shape(s), self.kappa), np.full(np.shape(s), self.mu),
                                                           np.full(np.shape(s), f)), self.where)
 
-    @staticmethod
-    def _force(F, name="F"):
-        return checks.real(F, name, 0.0)
+    def _force(self, F, name="F"):
+        # the steady-state cubic of Eq. (46) has f² on its right: beyond f = 1e100 it overflows
+        return checks.real(F, name, 0.0, 1e100 / max(abs(self.f_unit), 1e-300),
+                           hint=" (the cubic of Eq. (46) leaves the float range beyond)")
 
     # ------------------------------------------------------------------ steady states
     def amplitudes(self, sigma, F):
@@ -148,7 +149,7 @@ class PrimaryResonance:
 
     def backbone(self, a):
         """Backbone σ(a) = (κ + k a²)/ω_e: the free-oscillation frequency minus ω_n."""
-        a = checks.real_array(a, "a", 0.0)
+        a = checks.real_array(a, "a", 0.0, 1e100, hint=" (k a^2 leaves the float range beyond)")
         return (self.kappa + self.k * a * a) / self.omega
 
     def frequency_folds(self, F):

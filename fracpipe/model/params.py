@@ -26,14 +26,19 @@ from .. import checks
 
 __all__ = ["Params", "critical_velocity", "RANGES"]
 
-#: Valid range of every field: (lo, hi, lo_open, hi_open).
+#: The largest stiffness-like parameter accepted (γ, χ, η̄, u): the coefficients of Eq. (17)–(21)
+#: grow like (nπ)⁴ times them, and stay finite for every Galerkin truncation allowed (64 modes).
+FLOAT_LIMIT = 1e100
+
+#: Valid range of every field: (lo, hi, lo_open, hi_open).  ε is a bookkeeping small parameter
+#: (at most 1); the upper ends of the others are where the float range ends (FLOAT_LIMIT).
 RANGES = {
-    "eps": (0.0, None, True, False),
-    "gamma": (0.0, None, True, False),
-    "chi": (0.0, None, False, False),
-    "eta_bar": (0.0, None, False, False),
+    "eps": (0.0, 1.0, True, False),
+    "gamma": (0.0, FLOAT_LIMIT, True, False),
+    "chi": (0.0, FLOAT_LIMIT, False, False),
+    "eta_bar": (0.0, FLOAT_LIMIT, False, False),
     "beta": (0.0, 1.0, True, True),
-    "u": (0.0, None, False, False),
+    "u": (0.0, FLOAT_LIMIT, False, False),
     "alpha": (0.0, 1.0, True, False),
     "xi0": (0.0, 1.0, True, True),
 }

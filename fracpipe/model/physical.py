@@ -28,6 +28,15 @@ from .params import Params, critical_velocity
 __all__ = ["PhysicalPipe"]
 
 
+#: derived parameter -> (its formula, the SI inputs it comes from), for messages
+_DERIVED = {
+    "gamma": ("E I/(T L^2)", ("E", "I", "T", "L")),
+    "chi": ("E A/(eps T)", ("E", "A", "eps", "T")),
+    "eta_bar": ("E* I/(T L^2) (time scale)^-alpha / eps", ("E_star", "I", "T", "L", "M", "eps")),
+    "beta": ("M/(M + m)", ("M", "m")),
+    "u": ("U sqrt(M/T)", ("U", "M", "T")),
+}
+
 @dataclass(frozen=True)
 class PhysicalPipe:
     """Physical properties of a simply supported pipe conveying fluid, SI units.
@@ -98,12 +107,24 @@ class PhysicalPipe:
     @property
     def params(self) -> Params:
         """The dimensionless :class:`Params` (Eq. (10) with the corrected time scale)."""
-        beta = self.M / (self.M + self.m)
-        gamma = self.E * self.I / (self.T * self.L**2)
-        eta = self.E_star * self.I / (self.T * self.L**2) * self.time_scale ** (-self.alpha)
-        return Params(eps=self.eps, gamma=gamma, chi=self.E * self.A / (self.eps * self.T),
-                      eta_bar=eta / self.eps, beta=beta, u=self.U / self.speed_scale,
-                      alpha=self.alpha, xi0=self.xi0)
+        with np.errstate(all="ignore"):
+            beta = self.M / (self.M + self.m)
+            gamma = self.E * self.I / (self.T * self.L**2)
+            eta = self.E_star * self.I / (self.T * self.L**2) * self.time_scale ** (-self.alpha)
+            derived = dict(gamma=gamma, chi=self.E * self.A / (self.eps * self.T), eta_bar=eta / self.eps,
+                           beta=beta, u=self.U / self.speed_scale)
+        try:
+            return Params(eps=self.eps, alpha=self.alpha, xi0=self.xi0, **derived)
+        except ValueError:
+            # name what the user gave, not the derived parameter (e.g. T, not gamma)
+            for name, (formula, given) in _DERIVED.items():
+                try:
+                    Params(**{name: derived[name]})
+                except ValueError as e:
+                    values = ", ".join(f"{g}={checks.show(getattr(self, g))}" for g in given)
+                    raise ValueError(f"{values} give the dimensionless {name} = {formula} = {derived[name]:.4g}, "
+                                     f"which is not valid ({e}): change these SI values") from None
+            raise
 
     def replace(self, **changes) -> "PhysicalPipe":
         """A copy with some properties changed (validated again)."""
