@@ -23,7 +23,7 @@ __all__ = ["error_along", "check_by_simulation", "Check"]
 
 
 def error_along(curve: ResponseCurve, branches: Branches, skip=0) -> np.ndarray:
-    """|a_branch/a_curve − 1| at each point of ``curve``, against the state of ``branches`` (at
+    """The relative error abs(a_branch/a_curve − 1) at each point of ``curve``, against the state of ``branches`` (at
     the same abscissae) that has the point's stability and is nearest to it; NaN where there
     is none.  ``skip`` leaves out the first columns of ``branches`` (e.g. the subharmonic's
     trivial state)."""

@@ -157,7 +157,7 @@ class ResponseCurve:
     extra : dict of str to ndarray, optional
         Further columns, one value per point (harmonic balance and time integration: the other
         harmonics and modes, ``a{mode}_{harmonic}``); written by ``to_csv(extra=True)``.
-    resonance : Resonance, optional
+    resonance : fracpipe.resonances.Resonance, optional
         The row of :data:`fracpipe.resonances.RESONANCES` the curve belongs to (which harmonic
         ``a`` is), set by the resonances' methods.
     """

@@ -4,19 +4,19 @@ The resonance objects (:func:`fracpipe.primary`, :func:`fracpipe.superharmonic`,
 :func:`fracpipe.subharmonic`) answer ``.frequency_response(..., method=)`` and
 ``.force_response(..., method=)`` through this table, resolved once per call:
 
-============  ==========================================  =========================================
-method        what it computes                            cost
-============  ==========================================  =========================================
-``"mms"``     the first-order multiple-scales steady      microseconds per point (closed forms)
-              states, stable and unstable, through folds
-``"hb"``      the exact periodic states of the N-mode     a few ms per continuation point (Newton
-              Galerkin model by harmonic balance, every   and a certified Floquet verdict)
-              branch in the window, with Floquet
-              stability (:mod:`fracpipe.hb`)
-``"simulate"`` the stable states that time integration    2n runs of ``settle_periods`` +
-              reaches at ``n`` values, sweeping up and    2·``measure_periods`` forcing periods,
-              down (each run continued from the last)     ``steps_per_period`` steps each
-============  ==========================================  =========================================
+==============  ==========================================  =======================================
+method          what it computes                            cost
+==============  ==========================================  =======================================
+``"mms"``       the first-order multiple-scales steady      microseconds per point (closed forms)
+                states, stable and unstable, through folds
+``"hb"``        the exact periodic states of the N-mode     a few ms per continuation point
+                Galerkin model by harmonic balance, every   (Newton and a certified Floquet
+                branch in the window, with Floquet          verdict)
+                stability (:mod:`fracpipe.hb`)
+``"simulate"``  the stable states that time integration     2n runs of ``settle_periods`` +
+                reaches at ``n`` values, sweeping up and    2·``measure_periods`` forcing periods,
+                down (each run continued from the last)     ``steps_per_period`` steps each
+==============  ==========================================  =======================================
 
 Every method returns a :class:`~fracpipe.curves.ResponseCurve` with the same columns: the
 detuning ``sigma`` (or ``F``), the amplitude ``a`` of the resonant component of ψ_n (the

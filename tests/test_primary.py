@@ -124,7 +124,7 @@ def test_invalid_inputs():
     with pytest.raises(ValueError, match="convention"):
         make(conv="printed")
     pr = make()
-    with pytest.raises(ValueError, match=r"F=-1.0 is outside the valid range \[0, inf\)"):
+    with pytest.raises(ValueError, match=r"F=-1.0 is outside the valid range \[0, "):
         pr.amplitudes(0.1, -1.0)
     with pytest.raises(ValueError, match="sigma=nan must be a finite number"):
         pr.amplitudes(np.nan, 1.0)

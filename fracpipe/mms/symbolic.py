@@ -192,7 +192,7 @@ class MMSResult:
 
     Attributes
     ----------
-    resonance : Resonance
+    resonance : fracpipe.mms.symbolic.Resonance
     modulation : sympy.Expr
         The complex modulation equation solved for A'(T1) (Eqs. (36), (55), (60)),
         in the symbols ``A``, ``Ab`` (its conjugate) and ``Z = exp(iσT1/p)``.
