@@ -10,10 +10,10 @@ import warnings
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
 
 from fracpipe import Model, Params, hb, integrate, maps, primary, subharmonic
 from fracpipe.hb import stability
+from monodromy import monodromy_multipliers
 
 ALPHAS = (0.3, 0.6, 0.9, 0.99, 0.999, 0.9999)
 
@@ -28,26 +28,6 @@ def _pair(alpha):
         F, W = float(sb.force(2.0)), float(sb.Omega(2.0))
     harm = hb.solve(m, F, W)
     return hb.switch_to_subharmonic(harm, 3.28), hb.switch_to_subharmonic(harm, 6.86)
-
-
-def _monodromy_multipliers(state):
-    """Complex Floquet multipliers of an alpha = 1 state from the monodromy matrix."""
-    model = state.model
-    c1, c3, G, K, f = (np.asarray(model.c1), np.asarray(model.c3), np.asarray(model.gyro),
-                       np.asarray(model.cubic), np.asarray(model.force_shape))
-    N, W, F = model.n_modes, state.Omega, state.F
-    T = 2 * np.pi * state.period / W
-
-    def rhs(t, z):
-        q, v, Phi = z[:N], z[N:2 * N], z[2 * N:].reshape(2 * N, 2 * N)
-        acc = F * f * np.cos(W * t) - c1 * q - c3 * v - G @ v - q * (K @ q**2)
-        Jn = np.diag(K @ q**2) + 2 * q[:, None] * K * q[None, :]
-        A = np.block([[np.zeros((N, N)), np.eye(N)], [-np.diag(c1) - Jn, -np.diag(c3) - G]])
-        return np.r_[v, acc, (A @ Phi).ravel()]
-
-    y0, v0 = state.initial_state()
-    r = solve_ivp(rhs, (0, T), np.r_[y0, v0, np.eye(2 * N).ravel()], method="DOP853", rtol=1e-11, atol=1e-13)
-    return np.linalg.eigvals(r.y[2 * N:, -1].reshape(2 * N, 2 * N)), T
 
 
 def _match(a, b):
@@ -73,10 +53,10 @@ def test_the_fractional_subharmonic_saddle_is_unstable_at_every_alpha():
     assert lower.floquet.max_real == pytest.approx(0.4385, abs=2e-4)
 
 
-def test_exponents_are_continuous_in_alpha_and_tend_to_the_monodromy_multipliers():
+def test_exponents_are_continuous_in_alpha_and_tend_to_themonodromy_multipliers():
     # complex multipliers, not sorted real parts (a result with every multiplier negated would
     # pass a comparison of real parts)
-    ref = [_monodromy_multipliers(s) for s in _pair(1.0)]
+    ref = [monodromy_multipliers(s) for s in _pair(1.0)]
     prev = None
     for al in ALPHAS[2:]:
         pair = _pair(al)

@@ -9,6 +9,7 @@ from scipy.integrate import solve_ivp
 from fracpipe import Model, Params, hb, primary, subharmonic, superharmonic
 from fracpipe.model.fractional import harmonic_factor
 from fracpipe.simulate import integrate, steady_response
+from monodromy import monodromy_multipliers
 
 
 def _shoot(model, F, Omega, y0, v0):
@@ -199,26 +200,10 @@ def test_bad_input(call, fragment):
 
 
 def _monodromy_exponents(state):
-    """Floquet exponents of an alpha = 1 periodic state from the monodromy matrix of the
-    variational equations, integrated in time over the state's period (independent of Hill)."""
-    model = state.model
-    c1, c3, G, K, f = (np.asarray(model.c1), np.asarray(model.c3), np.asarray(model.gyro),
-                       np.asarray(model.cubic), np.asarray(model.force_shape))
-    N, W, F = model.n_modes, state.Omega, state.F
-    T = 2 * np.pi * state.period / W
-
-    def rhs(t, z):
-        q, v, Phi = z[:N], z[N:2 * N], z[2 * N:].reshape(2 * N, 2 * N)
-        acc = F * f * np.cos(W * t) - c1 * q - c3 * v - G @ v - q * (K @ q**2)
-        Jn = np.diag(K @ q**2) + 2 * q[:, None] * K * q[None, :]        # d(q_j sum_m K_jm q_m^2)/dq
-        A = np.block([[np.zeros((N, N)), np.eye(N)], [-np.diag(c1) - Jn, -np.diag(c3) - G]])
-        return np.r_[v, acc, (A @ Phi).ravel()]
-
-    y0, v0 = state.initial_state()
-    z0 = np.r_[y0, v0, np.eye(2 * N).ravel()]
-    r = solve_ivp(rhs, (0, T), z0, method="DOP853", rtol=1e-11, atol=1e-13)
-    Phi = r.y[2 * N:, -1].reshape(2 * N, 2 * N)
-    return np.sort(np.log(np.abs(np.linalg.eigvals(Phi))) / T)
+    """Real parts of the Floquet exponents of an alpha = 1 periodic state from the monodromy
+    matrix (tests/monodromy.py, independent of Hill), sorted."""
+    mu, T = monodromy_multipliers(state)
+    return np.sort(np.log(np.abs(mu)) / T)
 
 
 def _alpha1_subharmonic_pair():

@@ -15,6 +15,7 @@ multiple-scales analysis predicts the upper branch and continues it both ways, t
 from __future__ import annotations
 
 import dataclasses
+import warnings
 
 import numpy as np
 
@@ -89,7 +90,7 @@ def subharmonic_states(state: PeriodicState, guesses, mode=1, n_phases=8) -> tup
     return tuple(sorted(found, key=lambda s: s.amplitude(mode, 1)))
 
 
-def extras(states, model, period):
+def extras(states, model):
     """The extra columns of a curve: the amplitude of harmonic k of the base frequency Ω/ν of
     every mode j, named ``a{j}_{k}`` (k in :data:`EXTRA_HARMONICS`, those a state has)."""
     K = max(EXTRA_HARMONICS)
@@ -109,7 +110,7 @@ def curve(branch, kind, mode, name="sigma"):
     w = float(model.omega[mode - 1]) if model is not None else 0.0
     xmap = (lambda W: r.sigma(np.asarray(W, float), w)) if name == "sigma" else None
     c = branch.curve(mode, r.harmonic, x=xmap, name=name)
-    ex = extras(branch.states, model, r.period) if model is not None else {}
+    ex = extras(branch.states, model) if model is not None else {}
     return dataclasses.replace(c, source=branch, a_name=r.component, extra=ex, resonance=r)
 
 
@@ -153,7 +154,8 @@ def _outside_band(model, F, kind, mode, s0, s1, w):
     period, harmonic, to_Omega, _ = KINDS[kind]
     from ..mms import primary, superharmonic
     try:
-        with _quiet():
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")           # ValidityWarnings: only the folds' places are used
             an = primary(model, mode) if kind == "primary" else superharmonic(model, mode, F=F)
             folds = an.frequency_folds(F)[0] if kind == "primary" else an.frequency_folds()[0]
             a_top = float(np.max(an.amplitudes(float(np.max(folds)), F) if kind == "primary"
@@ -172,17 +174,6 @@ def _outside_band(model, F, kind, mode, s0, s1, w):
         margin *= 2.0
         start = min(s0, lo - margin)
     return start
-
-
-class _quiet:
-    def __enter__(self):
-        import warnings
-        self._c = warnings.catch_warnings()
-        self._c.__enter__()
-        warnings.simplefilter("ignore")
-
-    def __exit__(self, *exc):
-        return self._c.__exit__(*exc)
 
 
 def _cropped(branch, lo, hi):
@@ -334,7 +325,6 @@ def frequency_response(model: Model, F, sigma_range, *, kind="primary", mode=1, 
                        max_points=4000, guess=None) -> ResponseCurve:
     """Deprecated: use ``primary(model).frequency_response(F, sigma_range, method="hb")`` (or
     ``superharmonic(model, F=F)`` / ``subharmonic(model, F=F)``), which this calls."""
-    import warnings
     warnings.warn("hb.frequency_response is deprecated: call .frequency_response(..., method='hb') on "
                   "primary(model), superharmonic(model, F=F) or subharmonic(model, F=F)", DeprecationWarning,
                   stacklevel=2)
@@ -346,7 +336,6 @@ def frequency_response(model: Model, F, sigma_range, *, kind="primary", mode=1, 
 def force_response(model: Model, sigma, F_max, *, kind="primary", mode=1, ds_max=None,
                    max_points=4000) -> ResponseCurve:
     """Deprecated: use ``primary(model).force_response(sigma, F_max, method="hb")``, which this calls."""
-    import warnings
     warnings.warn("hb.force_response is deprecated: call .force_response(..., method='hb') on the resonance",
                   DeprecationWarning, stacklevel=2)
     br = force_branch(model, sigma, F_max, kind=kind, mode=mode, ds_max=ds_max, max_points=max_points)

@@ -60,10 +60,8 @@ __all__ = ["Floquet", "floquet", "MARGIN"]
 MARGIN = 1e-8
 #: linearisation heights across the strip
 _N_CENTRES = 4
-#: largest adaptive refinement of one contour segment (segments shrink by 2**depth)
-_MAX_DEPTH = 18
-#: phase change allowed between two contour samples
-_MAX_DPHASE = np.pi / 4
+#: halvings of one contour segment at most (down to 2**-30 of an edge)
+_MAX_LEVELS = 30
 
 
 @dataclass(frozen=True)
@@ -376,7 +374,7 @@ def _winding(P: _Hill, c, eps, rho, known=(), per_edge=1, tol=0.2):
     zb = np.concatenate([corners[e] + (corners[(e + 1) % 4] - corners[e]) * t[1:] for e in range(4)])
     done_a, done_b, done_I = [], [], []
     bad = np.ones(za.size, bool)
-    for _ in range(_MAX_DEPTH + 12):
+    for _ in range(_MAX_LEVELS):
         I, err = _dlogdet(P, za, zb, known)
         if not (np.all(np.isfinite(I)) and np.all(np.isfinite(err))):
             return None, "det T vanishes or is not finite on the certificate's contour"
