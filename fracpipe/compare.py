@@ -8,7 +8,10 @@ these two helpers, so that the comparison is written once:
   (e.g. the exact HB one), each point compared with the state of the same stability nearest to it;
 * :func:`check_by_simulation` — time integrations started on states of a harmonic-balance
   curve: a stable state must stay (within ``tol``), an unstable one must leave (by more than
-  ``leave``).
+  ``leave``);
+* :func:`subharmonic_hb_states` — the exact states at one point of a multiple-scales 1:3
+  analysis, found by switching from the harmonic state with Ω/3 amplitudes around the
+  multiple-scales ones (what the maps and the HB chapter count and compare).
 """
 from __future__ import annotations
 
@@ -19,7 +22,12 @@ import numpy as np
 from . import checks
 from .curves import Branches, ResponseCurve
 
-__all__ = ["error_along", "check_by_simulation", "Check"]
+__all__ = ["error_along", "check_by_simulation", "Check", "subharmonic_hb_states", "SUB_FACTORS"]
+
+#: Ω/3 amplitudes tried around each multiple-scales amplitude (relative): the exact branches sit
+#: some per cent away at large amplitude, and a start exactly on the MMS upper state can land on
+#: the exact saddle, which lies near it
+SUB_FACTORS = (1.0, 1.12, 1.3)
 
 
 def error_along(curve: ResponseCurve, branches: Branches, skip=0) -> np.ndarray:
@@ -84,3 +92,40 @@ def check_by_simulation(curve: ResponseCurve, picks, *, settle_periods=150, meas
         out.append(Check(float(curve.x[i]), float(curve.a[i]), stable, a_sim, float(dev),
                          bool(abs(dev) < tol if stable else abs(dev) > leave)))
     return out
+
+
+def subharmonic_hb_states(analysis, sigma) -> tuple:
+    """The harmonic-balance states at detuning σ of a multiple-scales 1:3 analysis: the harmonic
+    state at Ω(σ) and the distinct subharmonic states reached from it by switching
+    (:func:`fracpipe.hb.subharmonic_states`).
+
+    The Ω/3 amplitudes tried are :data:`SUB_FACTORS` times each multiple-scales amplitude (the
+    upper first), or times its amplitude at the existence bound where the MMS has none there
+    (so that a subharmonic the MMS misses is found), and 0.5, 2 and 8 times the harmonic
+    state's largest harmonic.
+
+    Parameters
+    ----------
+    analysis : SubharmonicResonance
+        The multiple-scales analysis (its model, mode and excitation, Λ or F̄ held fixed).
+    sigma : float
+
+    Returns
+    -------
+    tuple of PeriodicState
+        The harmonic state first.
+    """
+    from . import hb
+    from .mms.subharmonic import SubharmonicResonance
+    if not isinstance(analysis, SubharmonicResonance):
+        raise ValueError(f"analysis must be a subharmonic resonance (fracpipe.subharmonic), got "
+                         f"{type(analysis).__name__}")
+    sigma = analysis._sigma(sigma)
+    harm = hb.start_state(analysis.model, float(analysis.force(sigma)), float(analysis.Omega(sigma)), period=1)
+    a_mms = analysis.amplitudes(sigma)[1:]
+    if a_mms.size == 0:
+        s_min = analysis.existence_sigma()[0]
+        a_mms = analysis.amplitudes(s_min + 1e-6)[-1:] if np.isfinite(s_min) else np.zeros(0)
+    a_ref = float(np.abs(harm.harmonics).max())
+    guesses = [a * f for a in a_mms[::-1] for f in SUB_FACTORS] + list(a_ref * np.array([0.5, 2.0, 8.0]))
+    return (harm, *hb.subharmonic_states(harm, [g for g in guesses if g > 0], analysis.mode))

@@ -16,7 +16,7 @@ import numpy as np
 from . import checks
 from .output import check_path, deliver
 
-__all__ = ["Branches", "ResponseCurve", "writable_path"]
+__all__ = ["Branches", "ResponseCurve", "writable_path", "trace_grid"]
 
 
 def writable_path(path, name="path"):
@@ -231,3 +231,99 @@ class ResponseCurve:
                 for i, (x, a, s, u) in enumerate(zip(self.x, self.a, self.stable, self.undetermined))]
         rows += [(float(x), float(a), "", "fold", *([""] * len(names))) for x, a in zip(self.folds_x, self.folds_a)]
         return _write(rows, [self.name, self.a_name, "stable", "point", *names], path, header)
+
+
+def trace_grid(x, a, stable, fold, name) -> ResponseCurve:
+    """A traced curve from every steady state on a grid: the states at each x (columns ascending,
+    NaN-padded, as in :class:`Branches`) are followed from one x to the next, and the two states
+    that are born or die together between two grid points are joined at their fold.
+
+    Parameters
+    ----------
+    x : ndarray, shape (n,)
+        The grid, ascending.
+    a, stable : ndarray, shape (n, m)
+    fold : callable
+        ``fold(x_lo, x_hi) -> (x_f, a_f)``: the fold between two grid points where a pair is
+        born or dies (its amplitude: the double root).
+    name : str
+
+    Returns
+    -------
+    ResponseCurve
+        Each connected piece from one open end to the other (a new piece starts at ``breaks``);
+        the folds are points of the curve (unstable, where the two states meet).
+    """
+    tracks, births, deaths, active = [], [], [], []
+
+    def new():
+        tracks.append([])
+        return len(tracks) - 1
+
+    def nearest(ids, vals, i):
+        """The offset o of the window ids[o:o+len(vals)] (or vals[o:…]) that matches best."""
+        prev = np.array([a[tracks[t][-1]] for t in ids]) if ids else np.zeros(0)
+        big, small = (prev, vals) if prev.size > vals.size else (vals, prev)
+        offs = (0, big.size - small.size)
+        return min(offs, key=lambda o: float(np.sum(np.abs(big[o:o + small.size] - small))))
+
+    for i in range(len(x)):
+        cols = np.flatnonzero(np.isfinite(a[i]))
+        vals = a[i, cols]
+        m, k = len(active), cols.size
+        if i == 0:
+            active = [new() for _ in cols]
+        elif k == m + 2:
+            o = nearest(active, vals, i)
+            born = [new(), new()]
+            active = ([*born, *active] if o == 2 else [*active, *born]) if m else born
+            births.append((born[0], born[1], i))
+        elif k == m - 2:
+            o = nearest(active, vals, i)
+            dying = active[:2] if o == 2 else active[m - 2:]
+            deaths.append((dying[0], dying[1], i))
+            active = [t for t in active if t not in dying]
+        elif k != m:
+            continue                # a double root on the grid: the neighbours decide
+        for t, j in zip(active, cols):
+            tracks[t].append((i, j))
+    link = {}
+    for t1, t2, i in births:
+        f = fold(x[i - 1], x[i])
+        link[(t1, "start")], link[(t2, "start")] = (t2, "start", f), (t1, "start", f)
+    for t1, t2, i in deaths:
+        f = fold(x[i - 1], x[i])
+        link[(t1, "end")], link[(t2, "end")] = (t2, "end", f), (t1, "end", f)
+    opened = [(t, e) for t in range(len(tracks)) if tracks[t] for e in ("start", "end") if (t, e) not in link]
+    opened.sort(key=lambda te: (x[tracks[te[0]][0 if te[1] == "start" else -1][0]] if te[1] == "start" else np.inf,
+                                a[tracks[te[0]][0 if te[1] == "start" else -1]]))
+    xs, as_, st, breaks, seen, folds = [], [], [], [], set(), []
+
+    def at_fold(f):
+        xs.append(f[0])
+        as_.append(f[1])
+        st.append(False)
+        folds.append(f)
+
+    # open pieces first, then closed loops (a pair born and dying in the window), from a birth
+    for t, end in opened + [(t, "start") for t in range(len(tracks)) if tracks[t]]:
+        if t in seen:
+            continue
+        breaks.append(len(xs))
+        if (t, end) in link:
+            at_fold(link[(t, end)][2])
+        while t not in seen:
+            seen.add(t)
+            pts = tracks[t] if end == "start" else tracks[t][::-1]
+            xs += [x[i] for i, _ in pts]
+            as_ += [a[i, j] for i, j in pts]
+            st += [bool(stable[i, j]) for i, j in pts]
+            nxt = link.get((t, "end" if end == "start" else "start"))
+            if nxt is None:
+                break
+            t, end, f = nxt
+            at_fold(f)
+    folds = sorted(set(folds))
+    return ResponseCurve(x=np.asarray(xs, float), a=np.asarray(as_, float), stable=np.asarray(st, bool),
+                         folds_x=np.array([f[0] for f in folds]), folds_a=np.array([f[1] for f in folds]),
+                         name=name, breaks=np.asarray(breaks[1:], int))

@@ -426,24 +426,9 @@ def _force_curve(row, model, sigma, F_top):
 
 
 def _hb_sub_point(row, i):
-    """Stable states at one point of the 1:3 subharmonic map: the harmonic state, and the distinct
-    subharmonic states reached from it by switching with Ω/3 amplitudes around the multiple-scales
-    ones (the exact branches sit some per cent away at large amplitude) and a scan."""
-    from . import hb
+    """Stable and undetermined states at one point of the 1:3 subharmonic map: the harmonic state
+    and the subharmonic ones reached from it (:func:`fracpipe.compare.subharmonic_hb_states`)."""
+    from .compare import subharmonic_hb_states
     p, sigma, F, Lambda = _point_values(row, i)
-    model = Model(p, n_modes=row.n_modes)
-    mms = _analysis(row, model, F, Lambda)
-    if F is None:
-        F = float(mms.force(sigma))
-    W = float(mms.Omega(sigma))
-    from . import hb
-    harm = hb.start_state(model, F, W, period=1)
-    a_ref = float(np.abs(harm.harmonics).max())
-    a_mms = mms.amplitudes(sigma)[1:]
-    guesses = [a * f for a in a_mms[::-1] for f in SUB_FACTORS] + list(a_ref * np.array([0.5, 2.0, 8.0]))
-    states = [harm, *hb.subharmonic_states(harm, [g for g in guesses if g > 0], row.mode)]
+    states = subharmonic_hb_states(_analysis(row, Model(p, n_modes=row.n_modes), F, Lambda), sigma)
     return sum(s.stable is True for s in states), sum(s.stable is None for s in states)
-
-
-#: Ω/3 amplitudes tried around each multiple-scales amplitude (relative)
-SUB_FACTORS = (1.0, 1.12, 1.3)

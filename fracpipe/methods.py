@@ -26,8 +26,13 @@ columns ``a{mode}_{harmonic}`` (harmonics of the base frequency Ω/ν).
 
 The convention (:mod:`fracpipe.mms.conventions`) belongs to the multiple scales: harmonic balance
 and time integration solve the Galerkin model itself, so a resonance built with a convention
-other than the default refuses them.  They also need the force held fixed (a secondary
-resonance built with ``F=``; the paper's fixed-Λ curves are a multiple-scales construction).
+other than the default refuses them.  For a frequency response they also need the force held
+fixed (a secondary resonance built with ``F=``; the paper's fixed-Λ curves are a
+multiple-scales construction); a force response varies F̄ whatever the resonance holds.  The
+multiple-scales force response of a secondary resonance follows its steady states over a grid
+of F̄ and joins them at the folds (:func:`fracpipe.curves.trace_grid`); the 1:3 subharmonic's
+is its nontrivial response, which harmonic balance cannot reach by continuation in F̄ from the
+harmonic response.
 A point of a simulated sweep whose amplitude still drifts by more than ``drift_tol`` between
 its last two measurement windows is reported with its stability undetermined.
 """
@@ -56,7 +61,9 @@ OPTIONS = {
 }
 
 
-def _resolve(res, method, options):
+def _resolve(res, method, options, *, fixed_force=True):
+    """``method`` if it is known, its options are its own and the analysis suits it (the
+    convention only for the MMS; a force held fixed for an exact frequency response)."""
     checks.choice(method, "method", METHODS)
     allowed = OPTIONS[method]
     for k in options:
@@ -68,7 +75,7 @@ def _resolve(res, method, options):
             raise ValueError(f"convention={res.convention.name!r} applies to the multiple-scales analysis only; "
                              f"method={method!r} solves the Galerkin model itself: build the resonance without "
                              "convention= (or use method='mms')")
-        if getattr(res, "F", 0.0) is None:
+        if fixed_force and getattr(res, "F", 0.0) is None:
             raise ValueError(f"method={method!r} needs the force held fixed: build the resonance with F= "
                              f"(e.g. {res.resonance.name}(model, F=...)); a fixed Lambda is a multiple-scales "
                              "construction")

@@ -38,3 +38,14 @@ def test_code_cells_fit_the_page(path):
     long = [(i, len(line)) for i, c in _code_cells(path)
             for line in "".join(c["source"]).splitlines() if len(line) > WIDTH]
     assert not long, f"{path.name}: lines wider than {WIDTH} columns (cell, width): {long}"
+
+
+#: a chapter's code cell is read at a glance; longer work belongs in fracpipe
+CELL_LINES = 25
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
+def test_code_cells_are_short(path):
+    long = [(i, n) for i, c in _code_cells(path)
+            if (n := len("".join(c["source"]).splitlines())) > CELL_LINES]
+    assert not long, f"{path.name}: cells longer than {CELL_LINES} lines (cell, lines): {long}"

@@ -253,11 +253,11 @@ def test_subharmonic_states_finds_both_branches_once_each_in_order():
         hb.subharmonic_states(states[0], [1.0])
 
 
-def test_the_old_curve_functions_are_deprecated_aliases():
+def test_curves_have_one_public_route():
+    # the curves go through the resonances' methods: hb keeps the implementation layer only
+    for old in ("frequency_response", "force_response"):
+        assert not hasattr(hb, old) and old not in hb.__all__
     m = Model(Params(alpha=0.5), n_modes=1)
-    with pytest.warns(DeprecationWarning, match="method='hb'"):
-        old = hb.frequency_response(m, 100.0, (-0.2, 0.1))
     new = primary(m).frequency_response(100.0, (-0.2, 0.1), method="hb")
-    np.testing.assert_array_equal(old.a, new.a)
-    with pytest.warns(DeprecationWarning):
-        hb.force_response(m, 0.0, 50.0)
+    br = hb.frequency_branch(m, 100.0, (-0.2, 0.1))
+    np.testing.assert_array_equal(hb.curve(br, "primary", 1, "sigma").a, new.a)

@@ -153,3 +153,33 @@ def test_compare_helpers():
     curve = superharmonic(m, F=F).frequency_response((-0.3, 0.3), method="hb")
     (row,) = compare.check_by_simulation(curve, [0.0], settle_periods=60, steps_per_period=1024)
     assert row.stable and row.confirmed and abs(row.deviation) < 0.005
+
+
+def test_mms_force_response_of_the_secondaries_is_traced_through_its_folds():
+    m = Model(Params(alpha=0.5, u=3.0))
+    sh = superharmonic(m, Lambda=1.0)
+    c = sh.force_response(0.3, 8000.0)
+    # two folds, each a double root of the steady-state cubic: the grid's states on either side
+    assert c.folds_x.size == 2 and np.all(np.diff(c.folds_x) > 0)
+    for Ff, af in zip(c.folds_x, c.folds_a):
+        near = sh.response_vs_force(np.array([Ff * (1 - 1e-6), Ff * (1 + 1e-6)]), 0.3).a
+        assert np.nanmin(np.abs(near - af)) / af < 1e-2
+    # every other point is a steady state at its force, with the stability of that state
+    pts = ~np.isin(c.x, c.folds_x)
+    b = sh.response_vs_force(c.x[pts], 0.3)
+    j = np.nanargmin(np.abs(b.a - c.a[pts, None]), axis=1)
+    rows = np.arange(j.size)
+    assert np.allclose(b.a[rows, j], c.a[pts], rtol=1e-12)
+    assert np.array_equal(b.stable[rows, j], c.stable[pts])
+    # the curve passes each fold once, and the jump up is where the lower branch ends
+    assert np.count_nonzero(np.isin(c.x, c.folds_x)) == 2
+    # the 1:3 subharmonic at a fixed detuning: a closed loop of the nontrivial pair, born and
+    # dying where sigma equals the existence bound; the same interval as existence_Lambda
+    sb = subharmonic(m, Lambda=1.0)
+    c = sb.force_response(2.0, 2e5)
+    lo, hi = sb.existence_Lambda(2.0)[0]
+    L = [abs(float(subharmonic(m, F=F).Lambda_at(2.0))) for F in c.folds_x]
+    assert c.folds_x.size == 2 and np.allclose(L, [lo, hi], rtol=1e-6)
+    assert c.x[0] == c.x[-1] == c.folds_x[0]                  # a loop from its birth
+    assert c.stable.any() and not c.stable.all()
+    assert c.to_csv(None).splitlines()[0] == "F,a,stable,point"

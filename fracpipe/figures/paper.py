@@ -192,11 +192,16 @@ def _primary_family(p, convs, key, values, F, window, labels):
     return fig, peaks
 
 
-def fig4(p, convs, F=10.0):
-    fig, peaks = _primary_family(p, convs, "alpha", ALPHAS, F, (-0.15, 0.25), lambda v: fr"$\alpha={v}$")
-    lines = [f"alpha={al:4.2f} {_label(conv, convs)}: sigma_peak = {s:.5f}, a_peak = {a:.5f}"
-             for (conv, al), (s, a) in peaks.items()]
+def _peaks_figure(p, convs, key, values, F, window, labels, fmt):
+    """A family of primary curves and one line per peak, ``fmt`` formatting the swept value."""
+    fig, peaks = _primary_family(p, convs, key, values, F, window, labels)
+    lines = [f"{key}={format(v, fmt)} {_label(conv, convs)}: sigma_peak = {s:.5f}, a_peak = {a:.5f}"
+             for (conv, v), (s, a) in peaks.items()]
     return fig, lines, dict(peaks=peaks)
+
+
+def fig4(p, convs, F=10.0):
+    return _peaks_figure(p, convs, "alpha", ALPHAS, F, (-0.15, 0.25), lambda v: fr"$\alpha={v}$", "4.2f")
 
 
 def fig5(p, convs, F=10.0):
@@ -284,10 +289,7 @@ def fig8(p, convs, sigma=0.1):
 
 
 def fig9(p, convs, F=10.0):
-    fig, peaks = _primary_family(p, convs, "eta_bar", ETAS, F, (-0.15, 0.3), lambda v: fr"$\bar\eta={v}$")
-    lines = [f"eta_bar={e:3.1f} {_label(conv, convs)}: sigma_peak = {s:.5f}, a_peak = {a:.5f}"
-             for (conv, e), (s, a) in peaks.items()]
-    return fig, lines, dict(peaks=peaks)
+    return _peaks_figure(p, convs, "eta_bar", ETAS, F, (-0.15, 0.3), lambda v: fr"$\bar\eta={v}$", "3.1f")
 
 
 def fig10(p, convs, F=10.0):

@@ -24,8 +24,7 @@ curves
     resonances (every branch crossing the window) and :func:`curve` (their ResponseCurve):
     what ``primary(m).frequency_response(..., method="hb")`` and its siblings call;
     :func:`start_state` (Newton's method, or a continuation in F̄ from a weak force),
-    :func:`switch_to_subharmonic` and :func:`subharmonic_states`.  (``frequency_response``
-    and ``force_response`` here are deprecated aliases of the resonances' methods.)
+    :func:`switch_to_subharmonic` and :func:`subharmonic_states`.
 
 Caveat: a Caputo system has no exactly periodic solution; the harmonic balance computes the
 periodic limit that the response approaches (with the steady-state derivative of Eq. (29)),
@@ -33,7 +32,7 @@ and Hill's test detects exponential instability of that limit: "stable" means th
 perturbation grows exponentially; decay may be algebraic, as the Caputo memory fades.
 """
 from .continuation import Branch, continue_curve, states_at
-from .curves import (KINDS, curve, force_branch, force_response, frequency_branch, frequency_response, start_state,
+from .curves import (KINDS, curve, force_branch, frequency_branch, start_state,
                      subharmonic_states, switch_to_subharmonic)
 from .residual import HBSystem
 from .solve import PeriodicState, solve
@@ -41,4 +40,4 @@ from .stability import Floquet, floquet
 
 __all__ = ["solve", "start_state", "PeriodicState", "continue_curve", "Branch", "states_at", "frequency_branch",
            "force_branch", "curve", "switch_to_subharmonic", "subharmonic_states", "floquet", "Floquet", "HBSystem",
-           "KINDS", "frequency_response", "force_response"]
+           "KINDS"]

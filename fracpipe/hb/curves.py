@@ -9,8 +9,9 @@ overlay the MMS curves directly; their ``source`` is the :class:`~fracpipe.hb.co
 The 1:3 subharmonic is not connected to the harmonic response: its two branches are born
 together at a fold (the existence bound).  :func:`switch_to_subharmonic` starts from a harmonic
 state, adds an Ω/3 component of a given amplitude at a scan of phases and converges onto the
-subharmonic branch; :func:`frequency_response` with ``kind="subharmonic"`` does so where the
-multiple-scales analysis predicts the upper branch and continues it both ways, through the fold.
+subharmonic branch; ``subharmonic(model, F=F).frequency_response(..., method="hb")`` does so
+where the multiple-scales analysis predicts the upper branch and continues it both ways,
+through the fold.
 """
 from __future__ import annotations
 
@@ -26,8 +27,8 @@ from ..resonances import RESONANCES, resonance
 from .continuation import continue_curve
 from .solve import PeriodicState, solve
 
-__all__ = ["KINDS", "frequency_branch", "force_branch", "curve", "frequency_response", "force_response",
-           "switch_to_subharmonic", "subharmonic_states", "start_state"]
+__all__ = ["KINDS", "frequency_branch", "force_branch", "curve", "switch_to_subharmonic", "subharmonic_states",
+           "start_state"]
 
 #: kind -> (period ν, harmonic of Ω/ν that resonates, Ω(σ, ω_n), σ(Ω, ω_n)), read from the
 #: resonance table (:data:`fracpipe.resonances.RESONANCES`)
@@ -64,7 +65,8 @@ def subharmonic_states(state: PeriodicState, guesses, mode=1, n_phases=8) -> tup
     count as one), in increasing amplitude of the Ω/3 harmonic of ψ_mode.  A guess from which
     Newton's method does not converge is skipped.  At large amplitude the exact branches lie
     some per cent from the multiple-scales ones, and a guess exactly on one of them can land
-    on the other: try several amplitudes around each (``fracpipe.maps.SUB_FACTORS``).
+    on the other: try several amplitudes around each (``fracpipe.compare.SUB_FACTORS``, as
+    :func:`fracpipe.compare.subharmonic_hb_states` does).
 
     Returns
     -------
@@ -319,24 +321,3 @@ def _empty(kind):
     r = resonance(kind)
     return ResponseCurve(np.zeros(0), np.zeros(0), np.zeros(0, bool), name=r.detuning, a_name=r.component,
                          resonance=r)
-
-
-def frequency_response(model: Model, F, sigma_range, *, kind="primary", mode=1, ds_max=None,
-                       max_points=4000, guess=None) -> ResponseCurve:
-    """Deprecated: use ``primary(model).frequency_response(F, sigma_range, method="hb")`` (or
-    ``superharmonic(model, F=F)`` / ``subharmonic(model, F=F)``), which this calls."""
-    warnings.warn("hb.frequency_response is deprecated: call .frequency_response(..., method='hb') on "
-                  "primary(model), superharmonic(model, F=F) or subharmonic(model, F=F)", DeprecationWarning,
-                  stacklevel=2)
-    br = frequency_branch(model, F, sigma_range, kind=kind, mode=mode, ds_max=ds_max, max_points=max_points,
-                          guess=guess)
-    return _empty(kind) if br is None else curve(br, kind, mode, "sigma")
-
-
-def force_response(model: Model, sigma, F_max, *, kind="primary", mode=1, ds_max=None,
-                   max_points=4000) -> ResponseCurve:
-    """Deprecated: use ``primary(model).force_response(sigma, F_max, method="hb")``, which this calls."""
-    warnings.warn("hb.force_response is deprecated: call .force_response(..., method='hb') on the resonance",
-                  DeprecationWarning, stacklevel=2)
-    br = force_branch(model, sigma, F_max, kind=kind, mode=mode, ds_max=ds_max, max_points=max_points)
-    return curve(br, kind, mode, "F")

@@ -30,27 +30,24 @@ from .. import checks
 from ..curves import Branches, ResponseCurve
 from ..model.galerkin import Model
 from ..resonances import RESONANCES
-from .conventions import Convention, resolve
+from .analysis import ResonanceAnalysis, validated
+from .conventions import Convention
 from .modal import Reduction
-from .slowflow import DuffingFlow, duffing_states
-from .validity import Where, check_amplitudes, check_linear, collected, nonlinear_shift
+from .slowflow import DuffingFlow
+from .validity import check_linear, collected
 
 __all__ = ["PrimaryResonance", "primary"]
 
 
 @dataclass(frozen=True)
-class PrimaryResonance:
+class PrimaryResonance(ResonanceAnalysis):
     """Steady primary resonance of one mode, Ω = ω_n + σ (Eqs. (44)–(47)).
 
-    Build it with :func:`primary`.  ``F`` is the paper's force amplitude F̄.
+    Build it with :func:`primary`.  ``F`` is the paper's force amplitude F̄.  Besides the
+    model, the mode, the convention and the ``reduction`` (the mode the analysis works on):
 
     Attributes
     ----------
-    model : Model
-    mode : int
-    convention : Convention
-    reduction : Reduction
-        The mode the analysis works on.
     omega, k, kappa, mu : float
         ω_e, the cubic coefficient, the stiffness shift and the damping of the slow flow.
     f_unit : float
@@ -67,34 +64,15 @@ class PrimaryResonance:
     mu: float
     f_unit: float
 
-    # ------------------------------------------------------------------ helpers
-    @property
-    def where(self):
-        return Where(f"primary resonance of mode {self.mode} ({self.convention.name})", self.convention.name)
-
-    def nonlinear_shift(self, a):
-        """The relative nonlinear frequency shift k a²/ω_e² at amplitude(s) ``a``: the number the
-        first-order expansion assumes small (a ValidityWarning above ``validity.LIMIT``)."""
-        return nonlinear_shift(self.k, self.omega, checks.real_array(a, "a", 0.0))
-
+    kind = "primary resonance"
     #: the row of :data:`fracpipe.resonances.RESONANCES`
     resonance = RESONANCES["primary"]
-
-    def Omega(self, sigma):
-        """Forcing frequency Ω = ω_n + σ."""
-        return self.resonance.Omega(sigma, self.reduction.omega_n)
-
-    def _sigma(self, sigma, array=False):
-        lo = self.resonance.sigma_min(self.reduction.omega_n)
-        hint = f" (Omega = omega_{self.mode} + sigma must be positive, omega_{self.mode} = {-lo:.6g})"
-        if array:
-            return checks.real_array(sigma, "sigma", lo, lo_open=True, hint=hint)
-        return checks.real(sigma, "sigma", lo, lo_open=True, hint=hint)
 
     def _flow(self, F) -> DuffingFlow:
         f = self.f_unit * F
         return DuffingFlow(self.omega, self.k, lambda s: (np.full(np.shape(s), self.kappa), np.full(np.shape(s), self.mu),
-                                                          np.full(np.shape(s), f)), self.where)
+                                                          np.full(np.shape(s), f)), self.where,
+                           kappa_shift=self.reduction.kappa_shift)
 
     def _force(self, F, name="F"):
         # the steady-state cubic of Eq. (46) has f² on its right: beyond f = 1e100 it overflows
@@ -110,11 +88,8 @@ class PrimaryResonance:
         """Amplitudes and stability over an array of σ (fixed F̄) or of F̄ (fixed σ)."""
         if np.ndim(F) and not np.ndim(sigma):
             F = checks.real_array(F, "F", 0.0, ndim=1)
-            s = self._sigma(sigma)
-            check_linear(self.omega, self.kappa, self.mu, self.where)
-            a, st = duffing_states(self.omega * s - self.kappa, self.k, self.mu, self.f_unit * F)
-            check_amplitudes(self.k, self.omega, a, self.where)
-            return Branches(x=F, a=a, stable=st, name=name or "F")
+            return self._flow(0.0).sweep(self._sigma(sigma), (self.kappa, self.mu, self.f_unit * F), F,
+                                         name or "F")
         if np.ndim(F):
             raise ValueError("sweep either sigma (array) at a fixed F, or F (array) at a fixed sigma")
         sigma = self._sigma(sigma, array=True)
@@ -127,10 +102,6 @@ class PrimaryResonance:
     def jacobian(self, a, sigma):
         """Jacobian of the slow flow (a, γ) at a steady state (a, σ), shape (..., 2, 2)."""
         return self._flow(0.0).jacobian(checks.real_array(a, "a", 0.0), self._sigma(sigma, array=True))
-
-    def eigenvalues(self, a, sigma):
-        """Eigenvalues of :meth:`jacobian`; all real parts < 0 means stable."""
-        return np.linalg.eigvals(self.jacobian(a, sigma))
 
     def force_of(self, a, sigma):
         """F̄ that makes amplitude ``a`` a steady state at detuning σ (Eq. (46))."""
@@ -228,9 +199,7 @@ class PrimaryResonance:
         n = checks.integer(801 if n is None else n, "n", 3, checks.MAX_POINTS)
         a_max = float(np.max(self.amplitudes(sigma, F_max)))
         a = np.linspace(0.0, a_max, n)
-        x = a * a
-        P = self.omega * sigma - self.kappa - self.k * x
-        stable = self.mu**2 + P**2 - 2.0 * self.k * x * P > 0
+        stable = self._flow(F_max).stable(a, sigma)
         Ff, af = self.force_folds(sigma), self.force_fold_amplitudes(sigma)
         inside = Ff <= F_max
         return ResponseCurve(x=self.force_of(a, sigma), a=a, stable=stable, folds_x=Ff[inside],
@@ -243,7 +212,7 @@ class PrimaryResonance:
         run on ``executor`` if given (any ``concurrent.futures.Executor``; validity warnings
         raised in other processes are not shown).
         """
-        name = _param_name(self.model, name)
+        name = self._param(name)
         F = self._force(F)
         sigma = checks.real(sigma, "sigma")
         point = functools.partial(_point, (self.model, self.mode, self.convention, name, sigma, F))
@@ -256,13 +225,6 @@ def _point(setup, v):
     model, mode, convention, name, sigma, F = setup
     b = primary(model.replace(**{name: v}), mode, convention=convention).branches(np.array([sigma]), F)
     return b.a[0], b.stable[0]
-
-
-def _param_name(model, name):
-    fields = list(model.params.to_dict())
-    if not isinstance(name, str) or name not in fields:
-        raise ValueError(f"name={checks.show(name)} is not a parameter: choose among {', '.join(fields)}")
-    return name
 
 
 def primary(model: Model, mode: int = 1, *, convention=None) -> PrimaryResonance:
@@ -291,18 +253,14 @@ def primary(model: Model, mode: int = 1, *, convention=None) -> PrimaryResonance
     >>> [round(F, 1) for F in pr.force_folds(0.1)]
     [49.2, 65.5]
     """
-    if not isinstance(model, Model):
-        raise ValueError(f"model must be a fracpipe.Model, got {type(model).__name__}")
-    conv = resolve(convention)
-    mode = model.require_excited(mode)
-    model.require_subcritical()
+    conv, mode = validated(model, mode, convention)
     red = conv.reduction(model, mode)
     f_r = abs(red.project(np.asarray(model.force_shape)))
     if f_r == 0:
         raise ValueError(f"mode {mode} is not excited: its mode shape is orthogonal to the force at "
                          f"xi0={checks.show(model.params.xi0)}")
     kappa, mu = red.d.real / 2.0 + red.kappa_shift, red.d.imag / 2.0
-    where = Where(f"primary resonance of mode {mode} ({conv.name})", conv.name)
-    check_linear(red.omega_e, red.d.real / 2.0, mu, where)
-    return PrimaryResonance(model=model, mode=mode, convention=conv, reduction=red, omega=red.omega_e,
+    res = PrimaryResonance(model=model, mode=mode, convention=conv, reduction=red, omega=red.omega_e,
                             k=red.n / 8.0, kappa=kappa, mu=mu, f_unit=conv.force_factor * f_r)
+    check_linear(res.omega, red.d.real / 2.0, mu, res.where)
+    return res

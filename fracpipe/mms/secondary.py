@@ -26,13 +26,15 @@ import functools
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.optimize import brentq
 
 from .. import checks
-from ..curves import Branches, ResponseCurve
+from ..curves import Branches, ResponseCurve, trace_grid
 from ..model.galerkin import Model
+from .analysis import ResonanceAnalysis, validated
 from .conventions import Convention, Hard, resolve
 from .modal import Reduction, hard_operator, secondary_terms
-from .validity import Where, check_hard, check_linear, collected, nonlinear_shift
+from .validity import check_hard, check_linear, collected
 
 __all__ = ["SecondaryResonance", "force_from_Lambda", "Lambda_from_force", "excitation"]
 
@@ -87,7 +89,7 @@ def Lambda_from_force(model: Model, F, Omega, mode: int = 1, convention=None):
 
 
 @dataclass(frozen=True)
-class SecondaryResonance:
+class SecondaryResonance(ResonanceAnalysis):
     """Common part of :class:`~fracpipe.mms.superharmonic.SuperharmonicResonance` and
     :class:`~fracpipe.mms.subharmonic.SubharmonicResonance`.
 
@@ -114,20 +116,8 @@ class SecondaryResonance:
     #: name shown in messages (set by the subclasses)
     kind = "secondary resonance"
 
-    @property
-    def where(self):
-        return Where(f"{self.kind} of mode {self.mode} ({self.convention.name})", self.convention.name)
-
-    # the subclasses name their row of the resonance table (``resonance``) and define Omega(sigma)
-    @property
-    def sigma_min(self) -> float:
-        """The detuning at which Ω = 0."""
-        return self.resonance.sigma_min(self.reduction.omega_n)
-
-    def Omega(self, sigma):
-        """The forcing frequency at detuning σ (the resonance table's Ω(σ): 3Ω = ω_n + σ for the
-        superharmonic, Ω = 3ω_n + σ for the subharmonic resonance)."""
-        return self.resonance.Omega(sigma, self.reduction.omega_n)
+    #: the slow flow's class (set by the subclasses)
+    flow_class = None
 
     @classmethod
     def build(cls, model, mode, convention, Lambda, F, check=True):
@@ -138,11 +128,7 @@ class SecondaryResonance:
     @classmethod
     def _create(cls, model, mode, Lambda, convention, F, check):
         """The construction both factories share (validated model, mode, convention, excitation)."""
-        if not isinstance(model, Model):
-            raise ValueError(f"model must be a fracpipe.Model, got {type(model).__name__}")
-        conv = resolve(convention)
-        mode = model.require_excited(mode)
-        model.require_subcritical()
+        conv, mode = validated(model, mode, convention)
         Lambda, F = excitation(Lambda, F)
         res = cls(model=model, mode=mode, convention=conv, reduction=conv.reduction(model, mode), Lambda=Lambda, F=F)
         if check:
@@ -159,14 +145,42 @@ class SecondaryResonance:
         """The cubic coefficient of the slow flow, n/8 (3c_n2/8 on one mode)."""
         return self.reduction.n / 8.0
 
-    def nonlinear_shift(self, a):
-        """The relative nonlinear frequency shift k a²/ω_e² at amplitude(s) ``a``: the number the
-        first-order expansion assumes small (a ValidityWarning above ``validity.LIMIT``)."""
-        return nonlinear_shift(self.k, self.omega, checks.real_array(a, "a", 0.0))
+    # ------------------------------------------------------------------ the slow flow
+    def _drive(self, s, u):
+        """The slow flow's drive from the two secular drives (:meth:`_terms`)."""
+        raise NotImplementedError
 
-    def eigenvalues(self, a, sigma):
-        """Eigenvalues of :meth:`jacobian`; all real parts < 0 means stable."""
-        return np.linalg.eigvals(self.jacobian(a, sigma))
+    def _coefficients(self, sigma, **excitation):
+        """(κ, μ, drive) of the slow flow at each σ."""
+        D, s, u = self._terms(sigma, **excitation)
+        kappa, mu = self._linear(D)
+        return kappa, mu, self._drive(s, u)
+
+    @property
+    def flow(self):
+        """The slow flow of this resonance (:class:`~fracpipe.mms.slowflow.DuffingFlow` or
+        :class:`~fracpipe.mms.slowflow.SubharmonicFlow`)."""
+        return self.flow_class(self.omega, self.k, self._coefficients, self.where, self.sigma_min,
+                               self.reduction.kappa_shift)
+
+    def amplitudes(self, sigma):
+        """All real non-negative steady amplitudes of the resonant component at σ, ascending (for
+        the subharmonic: 0, the trivial state, and the lower and upper nontrivial ones)."""
+        return self.flow.amplitudes(self._sigma(sigma))
+
+    def branches(self, sigma) -> Branches:
+        """Amplitudes and stability over an array of σ (the subharmonic's columns: trivial, lower,
+        upper branch; NaN where absent)."""
+        return self.flow.branches(np.atleast_1d(self._sigma(sigma, array=True)))
+
+    def stable(self, a, sigma):
+        """Stability of steady states (a, σ)."""
+        return self.flow.stable(checks.real_array(a, "a", 0.0), self._sigma(sigma, array=True))
+
+    def _versus(self, sigma, name, x, **excitation):
+        """Steady states at the detunings σ with the excitation given per point, over ``x``."""
+        check_hard(self.hard_nonlinearity(sigma, **excitation), self.where)
+        return self.flow.sweep(sigma, self._coefficients(sigma, **excitation), x, name)
 
     def frequency_response(self, sigma_range, n=None, *, method="mms", **options) -> ResponseCurve:
         """The σ-response traced through its folds (for the subharmonic: the nontrivial response,
@@ -185,27 +199,37 @@ class SecondaryResonance:
             return methods.frequency_response(self, self.F, (lo, hi), n, method, options)
         return self.flow.frequency_response((lo, hi), 801 if n is None else n)
 
-    def force_response(self, sigma, F_max, n=None, *, method="hb", **options) -> ResponseCurve:
-        """The F̄-response at fixed σ, F̄ ∈ (0, F_max], by ``"hb"`` (superharmonic) or ``"simulate"``.
+    def force_response(self, sigma, F_max, n=None, *, method="mms", **options) -> ResponseCurve:
+        """The F̄-response at fixed σ, F̄ ∈ [0, F_max], through its folds, by ``method``.
 
-        The multiple-scales force response of a secondary resonance is given as all steady
-        states on a grid of F̄ (:meth:`response_vs_force`), not as a traced curve.
+        ``"mms"``: the steady states on ``n`` forces (default 801; :meth:`response_vs_force`)
+        followed from one force to the next and joined at their folds, which are solved for
+        (for the subharmonic: the nontrivial response, its two branches joined where they are
+        born).  ``"hb"`` (superharmonic only: the subharmonic's branch is not connected to the
+        response in F̄) and ``"simulate"`` as for :meth:`frequency_response`.
         """
         from .. import methods
-        if method == "mms":
-            raise ValueError("method='mms': the multiple-scales force response of a secondary resonance is "
-                             "response_vs_force(forces, sigma) (all steady states on a grid of F)")
-        method = methods._resolve(self, method, options)
+        method = methods._resolve(self, method, options, fixed_force=False)
         sigma = self._sigma(sigma)
         F_max = checks.real(F_max, "F_max", 0.0, lo_open=True)
-        return methods.force_response(self, sigma, F_max, n, method, options)
+        if method != "mms":
+            return methods.force_response(self, sigma, F_max, n, method, options)
+        n = checks.integer(801 if n is None else n, "n", 3, checks.MAX_POINTS)
+        F = np.linspace(0.0, F_max, n)
+        b = self.response_vs_force(F, sigma)
+        skip = 1 if self.resonance.name == "subharmonic" else 0      # the trivial state
+        at = np.array([sigma])
 
-    def _sigma(self, sigma, array=False):
-        lo = self.sigma_min
-        hint = f" (Omega must be positive: sigma > {lo:.6g})"
-        if array:
-            return checks.real_array(sigma, "sigma", lo, lo_open=True, hint=hint)
-        return checks.real(sigma, "sigma", lo, lo_open=True, hint=hint)
+        def fold(lo, hi):
+            def residual(f):
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    r = self.flow._fold_residual(at, *self._coefficients(at, F=np.array([f])))
+                return float(np.nan_to_num(r[0], posinf=-1.0, neginf=-1.0))
+            Ff = brentq(residual, lo, hi, xtol=1e-13 * (1.0 + F_max), rtol=1e-13)
+            coeffs = (float(v[0]) for v in self._coefficients(at, F=np.array([Ff])))
+            return Ff, self.flow._fold_amplitude(sigma, *coeffs)
+
+        return trace_grid(F, b.a[:, skip:], b.stable[:, skip:], fold, "F")
 
     def hard(self, sigma, *, Lambda=None, F=None) -> Hard:
         """The hard-excitation response at Ω(σ), for this object's excitation unless one is given."""
@@ -290,9 +314,7 @@ class SecondaryResonance:
 
         The values run on ``executor`` if given (any ``concurrent.futures.Executor``; validity
         warnings raised in other processes are not shown)."""
-        fields = list(self.model.params.to_dict())
-        if not isinstance(name, str) or name not in fields:
-            raise ValueError(f"name={checks.show(name)} is not a parameter: choose among {', '.join(fields)}")
+        name = self._param(name)
         sigma = checks.real(sigma, "sigma")
         point = functools.partial(_point, (type(self), self.model, self.mode, self.convention, self.Lambda, self.F,
                                            name, sigma))

@@ -22,9 +22,13 @@ curve a = −μ/(g sin γ), σ = (3/ω)[κ + kμ²/(g² sin²γ) − μ cot γ] 
 cot γ > g²/(2kμ) (the upper branch).  The existence bound σ_min is the fold,
 cot γ_f = g²/(2kμ): σ_min = (3/ω)[κ + kμ²/g² − g²/(4k)].
 
+Both curves are traced by :class:`PhaseFlow` with the parameter c = cot γ ∈ ℝ, in which every
+relation above is exact (sin²γ = 1/(1 + c²)), also where a strong drive puts the window
+within 1e-9 of γ = π, which γ itself cannot resolve.
+
 The coefficients κ, μ, f (or g) may depend on σ (through the hard excitation at Ω(σ));
 every relation above then holds with them evaluated at the point's own σ, found by a
-fixed-point iteration (it converges in one step when they are constant).
+Newton iteration on σ (:func:`settle`; it converges in one step when they are constant).
 """
 from __future__ import annotations
 
@@ -38,44 +42,8 @@ from .. import checks
 from ..curves import Branches, ResponseCurve
 from .validity import check_amplitudes, check_linear
 
-__all__ = ["DuffingFlow", "SubharmonicFlow", "duffing_states", "subharmonic_states", "subharmonic_bound", "real_nonneg_roots",
-           "settle"]
-
-
-def real_nonneg_roots(coeffs, tol=1e-9):
-    """Real non-negative roots of polynomials given row-wise (highest degree first).
-
-    Vectorised over rows via companion-matrix eigenvalues, each root polished by Newton
-    steps; roots that coincide after polishing (a double root split by round-off) are kept
-    once.  Returns an array (M, deg) padded with NaN, sorted.
-    """
-    c = np.atleast_2d(np.asarray(coeffs, dtype=float))
-    m, d1 = c.shape
-    deg = d1 - 1
-    monic = c[:, 1:] / c[:, :1]
-    comp = np.zeros((m, deg, deg))
-    comp[:, 0, :] = -monic
-    if deg > 1:
-        comp[:, np.arange(1, deg), np.arange(deg - 1)] = 1.0
-    r = np.linalg.eigvals(comp)
-    scale = 1.0 + np.abs(r)
-    x = np.where(np.abs(r.imag) <= tol * scale * 1e3, r.real, np.nan)
-    for _ in range(3):
-        pv = np.zeros_like(x)
-        dp = np.zeros_like(x)
-        for i in range(d1):
-            dp = dp * x + pv
-            pv = pv * x + c[:, i: i + 1]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            step = np.where(dp != 0, pv / dp, 0.0)
-        x = x - np.where(np.isfinite(step), step, 0.0)
-    x = np.where(x >= -tol * scale, np.maximum(x, 0.0), np.nan)
-    x = np.sort(x, axis=1)
-    # a pair that polishing merged is one (double) root: keep it once
-    dup = np.zeros_like(x, bool)
-    dup[:, 1:] = np.abs(np.diff(x, axis=1)) <= 1e-9 * (1.0 + np.abs(x[:, 1:]))
-    x[dup] = np.nan
-    return np.sort(x, axis=1)
+__all__ = ["PhaseFlow", "DuffingFlow", "SubharmonicFlow", "duffing_states", "subharmonic_states",
+           "subharmonic_bound", "settle"]
 
 
 def _polish(c, x, steps=4):
@@ -193,209 +161,6 @@ def settle(update, sigma0, what, tol=1e-12, maxiter=60, bounds=None, partial=Fal
     raise ValueError(f"{what}: the detuning did not settle (the coefficients vary too fast with sigma)")
 
 
-def _arc_resample(gamma, x, y, n, keep):
-    """n values of the parameter, equally spaced in arc length of the normalised (x, y) curve."""
-    g, x, y = gamma[keep], x[keep], y[keep]
-    if g.size < 2:
-        return g
-    sx = max(np.ptp(x), 1e-300)
-    sy = max(np.ptp(y), 1e-300)
-    s = np.r_[0.0, np.cumsum(np.hypot(np.diff(x) / sx, np.diff(y) / sy))]
-    jumps = np.flatnonzero(np.diff(np.flatnonzero(keep)) > 1)  # gaps where the curve left the window
-    s_new = np.linspace(0.0, s[-1], n)
-    out = np.interp(s_new, s, g)
-    return np.unique(np.concatenate([out, g[jumps], g[jumps + 1], g[:1], g[-1:]]))
-
-
-@dataclass(frozen=True)
-class DuffingFlow:
-    """The forced Duffing slow flow (module text) with coefficients ``coefficients(sigma) -> (κ, μ, f)``.
-
-    Attributes
-    ----------
-    omega, k : float
-        ω (the effective frequency ω_e) and the cubic coefficient k = n/8 (3c_n2/8 on one mode).
-    coefficients : callable
-        Vectorised in σ; returns arrays (κ, μ, f) of σ's shape, f ≥ 0.
-    where : str
-        Name used in messages and warnings.
-    """
-
-    omega: float
-    k: float
-    coefficients: Callable
-    where: str = "resonance"
-    sigma_lo: float = -np.inf      # the detunings where the coefficients are defined lie above (Ω > 0)
-
-    def _bounds(self, lo, hi):
-        span = 1e-9 * (1.0 + abs(self.sigma_lo)) if np.isfinite(self.sigma_lo) else 0.0
-        return (max(lo, self.sigma_lo + span), hi)
-
-    # ------------------------------------------------------------------ steady states on a grid
-    def _roots(self, sigma):
-        sigma = np.atleast_1d(np.asarray(sigma, float))
-        kappa, mu, f = (np.broadcast_to(np.asarray(v, float), sigma.shape) for v in self.coefficients(sigma))
-        check_linear(self.omega, kappa, mu, self.where)
-        return duffing_states(self.omega * sigma - kappa, self.k, mu, f)
-
-    def amplitudes(self, sigma):
-        """All real non-negative steady amplitudes at one σ, ascending."""
-        sigma = checks.real(sigma, "sigma")
-        a, _ = self._roots(sigma)
-        a = a[0][np.isfinite(a[0])]
-        check_amplitudes(self.k, self.omega, a, self.where)
-        return a
-
-    def branches(self, sigma, name="sigma") -> Branches:
-        """Amplitudes and stability over an array of σ."""
-        sigma = checks.real_array(sigma, "sigma", ndim=1)
-        a, st = self._roots(sigma)
-        check_amplitudes(self.k, self.omega, a, self.where)
-        return Branches(x=sigma, a=a, stable=st, name=name)
-
-    def stable(self, a, sigma):
-        """Stability of steady states (a, σ): det of the slow-flow Jacobian > 0 (its trace is −2μ/ω)."""
-        kappa, mu, _ = self.coefficients(np.asarray(sigma, float))
-        x = np.asarray(a, float) ** 2
-        P = self.omega * np.asarray(sigma, float) - kappa - self.k * x
-        return mu**2 + P**2 - 2.0 * self.k * x * P > 0
-
-    def jacobian(self, a, sigma):
-        """Jacobian of the slow flow (a, γ) at a steady state (a, σ), shape (..., 2, 2).
-
-        At a = 0 (the unforced trivial state, where the polar form is singular) it is the
-        Cartesian linearisation, [[−μ, −P], [P, −μ]]/ω, with the same eigenvalues (−μ ± iP)/ω.
-        """
-        a, sigma = np.broadcast_arrays(np.asarray(a, dtype=float), np.asarray(sigma, float))
-        kappa, mu, _ = self.coefficients(sigma)
-        x = a * a
-        P = self.omega * sigma - kappa - self.k * x
-        w = self.omega
-        zero = a == 0.0
-        J = np.empty(a.shape + (2, 2))
-        J[..., 0, 0] = -mu / w
-        J[..., 0, 1] = np.where(zero, -P / w, -a * P / w)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            J[..., 1, 0] = np.where(zero, P / w, (-2.0 * self.k * a + P / np.where(zero, 1.0, a)) / w)
-        J[..., 1, 1] = -mu / w
-        return J
-
-    # ------------------------------------------------------------------ the curve, by the phase γ
-    def point(self, gamma, sigma0=0.0, bounds=None):
-        """(σ, a) of the steady state with phase γ ∈ (0, π) (module text); vectorised.
-
-        With ``bounds`` the points that do not settle inside them come back as NaN.
-        """
-        gamma = np.asarray(gamma, float)
-
-        def update(s):
-            kappa, mu, f = self.coefficients(s)
-            x = (f * np.sin(gamma) / mu) ** 2
-            return (kappa + self.k * x + mu / np.tan(gamma)) / self.omega
-
-        s0 = np.broadcast_to(np.asarray(sigma0, float), gamma.shape).copy()
-        if bounds is None:
-            s = settle(update, s0, self.where, bounds=self._bounds(-np.inf, np.inf))
-        else:
-            s, ok = settle(update, s0, self.where, bounds=bounds, partial=True)
-            s = np.where(ok, s, 0.5 * (bounds[0] + bounds[1]))
-        kappa, mu, f = self.coefficients(s)
-        a = np.broadcast_to(f * np.sin(gamma) / mu, gamma.shape)
-        if bounds is not None:
-            s, a = np.where(ok, s, np.nan), np.where(ok, a, np.nan)
-        return s, a
-
-    def _h(self, gamma, sigma):
-        kappa, mu, f = self.coefficients(sigma)
-        return 2.0 * self.k * f**2 * np.sin(gamma) ** 3 * np.cos(gamma) - mu**3
-
-    def peak(self):
-        """(σ, a) of the peak: γ = π/2, a = f/μ on the backbone."""
-        s, a = self.point(np.array([np.pi / 2]))
-        check_amplitudes(self.k, self.omega, a, self.where)
-        return float(s[0]), float(a[0])
-
-    def backbone(self, a):
-        """Backbone σ(a) = (κ + k a²)/ω: the free-oscillation frequency minus ω_n."""
-        a = checks.real_array(a, "a", 0.0)
-        return settle(lambda s: (self.coefficients(s)[0] + self.k * a * a) / self.omega, np.zeros_like(a),
-                      self.where)
-
-    def fold_phases(self):
-        """Phases γ ∈ (0, π/2) of the folds: the roots of h(γ) (module text); empty if none.
-
-        The search starts from the roots with the coefficients frozen at the peak, where
-        2k f² sin³γ cos γ = μ³ has its smaller root near sin γ = (μ³/(2kf²))^{1/3}.
-        """
-        if self.k == 0:
-            return np.zeros(0)
-        s_pk, _ = self.point(np.array([np.pi / 2]))
-        kc, mc, fc = (float(np.asarray(v).ravel()[0]) for v in self.coefficients(s_pk))
-        if fc == 0 or 2.0 * self.k * fc**2 * 0.33 < 0.5 * mc**3:   # max of sin³γ cos γ is 0.3248
-            return np.zeros(0)
-        g_lo = 0.5 * np.arcsin(min(1.0, (mc**3 / (2.0 * self.k * fc**2)) ** (1.0 / 3.0)))
-        g = np.linspace(g_lo, np.pi / 2, 401)
-        est = (kc + self.k * (fc * np.sin(g) / mc) ** 2 + mc / np.tan(g)) / self.omega
-        span = np.ptp(est) + 1.0
-        bounds = self._bounds(est.min() - span, est.max() + span)
-        s, _ = self.point(g, est, bounds)
-        h = self._h(g, np.where(np.isfinite(s), s, s_pk[0]))
-        h = np.where(np.isfinite(s), h, np.nan)
-        out = []
-        for i in np.flatnonzero(np.sign(h[:-1]) * np.sign(h[1:]) < 0):
-            def hh(gg, s_i=s[i]):
-                ss, _ = self.point(np.array([gg]), s_i, bounds)
-                return float(self._h(gg, ss)[0])
-            out.append(brentq(hh, g[i], g[i + 1], xtol=1e-15, rtol=1e-15))
-        return np.array(out)
-
-    def frequency_folds(self):
-        """Fold points (σ, a) of the σ-response, sorted by σ (empty if it does not fold)."""
-        gf = self.fold_phases()
-        if gf.size == 0:
-            return np.zeros(0), np.zeros(0)
-        sf, af = self.point(gf)
-        o = np.argsort(sf)
-        return sf[o], af[o]
-
-    def frequency_response(self, sigma_range, n=801) -> ResponseCurve:
-        """The σ-response over ``sigma_range``, traced through its folds, with stability.
-
-        Points are spaced evenly along the curve (in σ and a, each normalised by its range);
-        the peak and the folds are on it exactly.
-        """
-        s0, s1 = checks.real_array(sigma_range, "sigma_range", shape=(2,))
-        if not s1 > s0:
-            raise ValueError(f"sigma_range={checks.show(tuple(sigma_range))} must be increasing")
-        n = checks.integer(n, "n", 3, checks.MAX_POINTS)
-        kc, mc, fc = (float(np.asarray(v).ravel()[0]) for v in self.coefficients(np.array([0.5 * (s0 + s1)])))
-        if fc == 0:
-            raise ValueError("the drive is zero: the response is trivial (choose a nonzero force or Lambda)")
-        if mc <= 0:
-            raise ValueError("eta_bar=0 leaves the peak undamped (infinite); choose eta_bar > 0")
-        pad = 0.1 * (s1 - s0)
-        t = np.linspace(0.0, 1.0, 4001)[1:-1]
-        g = np.pi * (0.5 - 0.5 * np.cos(np.pi * t))          # (0, π), dense near both ends
-        # a frozen-coefficient estimate first, so that far-off points (Ω ≤ 0 …) are never evaluated
-        est = (kc + self.k * (fc * np.sin(g) / mc) ** 2 + mc / np.tan(g)) / self.omega
-        near = (est > s0 - 3 * pad) & (est < s1 + 3 * pad)
-        bounds = self._bounds(s0 - 10 * pad, s1 + 10 * pad)
-        g, est = g[near], est[near]
-        s, a = self.point(g, est, bounds)
-        good = np.isfinite(s)
-        g, s, a, est = g[good], s[good], a[good], est[good]
-        keep = (s >= s0 - pad) & (s <= s1 + pad)
-        gg = np.unique(np.concatenate([_arc_resample(g, s, a, n, keep), self.fold_phases(), [np.pi / 2]]))
-        s, a = self.point(gg, np.interp(gg, g, s), bounds)
-        inside = np.isfinite(s) & (s >= s0 - 1e-12) & (s <= s1 + 1e-12)
-        s, a, gg = s[inside], a[inside], gg[inside]
-        stable = self._h(gg, s) < 0
-        check_amplitudes(self.k, self.omega, a, self.where)
-        fs, fa = self.frequency_folds()
-        sel = (fs >= s0) & (fs <= s1)
-        return ResponseCurve(x=s, a=a, stable=stable, folds_x=fs[sel], folds_a=fa[sel], name="sigma")
-
-
 def _subharmonic_x(s, q, m, r):
     """X = a² of the (lower, upper) nontrivial roots of (s − qX)² + m² = rX; NaN where absent."""
     B = 2.0 * s * q + r
@@ -428,49 +193,405 @@ def subharmonic_states(sigma, omega, k, kappa, mu, g):
     return a, stable
 
 
+#: |cot γ| at which the resampling's angle continues linearly in cot γ (beyond the core grid)
+_C0 = 1e6
+
+
+def _angle(c):
+    """A monotone angle of c = cot γ: arctan c (affine in γ) for |c| ≤ C0, continued linearly in c
+    (with the same slope) beyond, where arctan c could not resolve it."""
+    c = np.asarray(c, float)
+    lin = np.sign(c) * (np.arctan(_C0) + (np.abs(c) - _C0) / (1.0 + _C0 * _C0))
+    return np.where(np.abs(c) <= _C0, np.arctan(c), lin)
+
+
+def _cot(u):
+    """The inverse of :func:`_angle`."""
+    u = np.asarray(u, float)
+    edge = np.arctan(_C0)
+    lin = np.sign(u) * (_C0 + (np.abs(u) - edge) * (1.0 + _C0 * _C0))
+    return np.where(np.abs(u) <= edge, np.tan(u), lin)
+
+
+def _arc_resample(c, x, y, n, keep):
+    """n values of the parameter c, equally spaced in arc length of the normalised (x, y) curve
+    (interpolated in :func:`_angle`, i.e. linearly in the phase γ on the core grid)."""
+    c, x, y = c[keep], x[keep], y[keep]
+    if c.size < 2:
+        return c
+    sx = max(np.ptp(x), 1e-300)
+    sy = max(np.ptp(y), 1e-300)
+    s = np.r_[0.0, np.cumsum(np.hypot(np.diff(x) / sx, np.diff(y) / sy))]
+    jumps = np.flatnonzero(np.diff(np.flatnonzero(keep)) > 1)  # gaps where the curve left the window
+    s_new = np.linspace(0.0, s[-1], n)
+    out = _cot(np.interp(s_new, s, _angle(c)))
+    return np.unique(np.concatenate([out, c[jumps], c[jumps + 1], c[:1], c[-1:]]))
+
+
+def _phase_grid():
+    """cot γ at 3999 phases spaced like 1 − cos over (0, π) (dense at both ends), ascending, with
+    geometric tails out to |cot γ| = 1e100, where a strong drive puts the whole window."""
+    t = np.linspace(0.0, 1.0, 4001)[1:-1]
+    core = (1.0 / np.tan(np.pi * (0.5 - 0.5 * np.cos(np.pi * t))))[::-1]
+    tail = np.geomspace(2.0 * core[-1], 1e100, 300)       # from 5.2e6, beyond C0
+    return np.concatenate([-tail[::-1], core, tail])
+
+
+_GRID = _phase_grid()
+
+
+def _dense(c, estimate, lo, hi, count=400, rounds=8):
+    """The grid ``c`` refined until every run of intervals whose ``estimate`` (a function of c)
+    meets [lo, hi] holds at least ``count`` points inside [lo, hi] (so that the window is
+    sampled however strong the drive), in at most ``rounds`` refinements."""
+    for _ in range(rounds):
+        est = estimate(c)
+        inside = (est >= lo) & (est <= hi)
+        e0, e1 = est[:-1], est[1:]
+        hit = (np.fmax(e0, e1) >= lo) & (np.fmin(e0, e1) <= hi)
+        edges = np.flatnonzero(np.diff(np.r_[0, hit.astype(int), 0]))
+        extra = [np.linspace(c[i], c[j], count + 2)[1:-1] for i, j in zip(edges[::2], edges[1::2])
+                 if np.count_nonzero(inside[i:j + 1]) < count]
+        if not extra:
+            break
+        c = np.unique(np.concatenate([c, *extra]))
+    return c
+
+
 @dataclass(frozen=True)
-class SubharmonicFlow:
-    """The 1:3 subharmonic slow flow (module text) with ``coefficients(sigma) -> (κ, μ, g)``.
+class PhaseFlow:
+    r"""What the two slow flows share: steady states on a grid of σ, and the curve traced by its
+    phase, parametrised by c = cot γ over the real line (module text).
+
+    c is exact where γ is not: near γ = π a strong drive puts the window at π − γ ≈ 1e-9 and
+    below, which γ itself cannot resolve; sin γ = ±1/√(1 + c²) and cos γ = ±c/√(1 + c²).
 
     Attributes
     ----------
     omega, k : float
-        ω (ω_e) and the cubic coefficient k = n/8.
+        ω (the effective frequency ω_e) and the cubic coefficient k = n/8 (3c_n2/8 on one mode).
     coefficients : callable
-        Vectorised in σ; returns arrays (κ, μ, g), g ≥ 0 (a quarter of the |drive|).
+        Vectorised in σ; returns arrays (κ, μ, drive) of σ's shape, drive ≥ 0.
     where : str
+        Name used in messages and warnings.
+    sigma_lo : float
+        The detunings where the coefficients are defined lie above it (Ω > 0).
+    kappa_shift : float
+        The part of κ that is the frequency of the mode the flow works on, not a stiffness
+        shift (ω_e(ω̃ − ω_n)); the validity check leaves it out.
     """
 
     omega: float
     k: float
     coefficients: Callable
-    where: str = "subharmonic resonance"
-    sigma_lo: float = -np.inf      # the detunings where the coefficients are defined lie above (Ω > 0)
+    where: str = "resonance"
+    sigma_lo: float = -np.inf
+    kappa_shift: float = 0.0
 
+    # ------------------------------------------------------------------ what a flow defines
+    def _solve(self, sigma, kappa, mu, drive):
+        """(a, stable) of every steady state at each σ with the coefficients given."""
+        raise NotImplementedError
+
+    #: σ = (rate/ω)(κ + ka² + turn·μc) along the curve (module text)
+    _rate = 1.0
+    _turn = 1.0
+
+    def _sigma_of(self, c, kappa, mu, drive):
+        """σ of the curve's point with cot γ = c (the coefficients at that σ)."""
+        a = self._a_of(c, kappa, mu, drive)
+        return (self._rate / self.omega) * (kappa + self.k * a * a + self._turn * mu * c)
+
+    def _rounding(self, c, kappa, mu, drive):
+        """The rounding error of :meth:`_sigma_of`: its terms cancel where a strong drive puts
+        the window far out on the curve."""
+        a = self._a_of(c, kappa, mu, drive)
+        size = (self._rate / self.omega) * (abs(kappa) + self.k * a * a + abs(mu * c))
+        return 4.0 * np.finfo(float).eps * size
+
+    def _by_detuning(self, s0, s1, n):
+        """The curve on a grid of σ, where :meth:`_sigma_of` cannot resolve the window."""
+        raise ValueError(f"{self.where}: the drive is so strong that the curve cannot be traced in "
+                         f"sigma_range=({s0:.6g}, {s1:.6g}) in floating point; use branches() on a grid of sigma")
+
+    def _a_of(self, c, kappa, mu, drive):
+        """a of the curve's point with cot γ = c."""
+        raise NotImplementedError
+
+    def _stable_on(self, c, sigma):
+        """Stability of the curve's points (c, σ)."""
+        raise NotImplementedError
+
+    def _plan(self, s0, s1, frozen):
+        """(lowest estimate kept, lower bound, c of the folds, other c the curve must contain,
+        (folds σ, a)) for a frequency response over (s0, s1), or None when it has no point there."""
+        raise NotImplementedError
+
+    # ------------------------------------------------------------------ steady states on a grid
     def _bounds(self, lo, hi):
         span = 1e-9 * (1.0 + abs(self.sigma_lo)) if np.isfinite(self.sigma_lo) else 0.0
         return (max(lo, self.sigma_lo + span), hi)
 
+    def _frozen(self, sigma):
+        """The coefficients (κ, μ, drive) at one σ, as floats."""
+        return tuple(float(np.asarray(v).ravel()[0]) for v in self.coefficients(np.array([sigma], float)))
+
+    def _checked(self, sigma, kappa, mu, drive):
+        check_linear(self.omega, np.asarray(kappa) - self.kappa_shift, mu, self.where)
+        a, stable = self._solve(sigma, kappa, mu, drive)
+        check_amplitudes(self.k, self.omega, a, self.where)
+        return a, stable
+
     def _states(self, sigma):
         sigma = np.atleast_1d(np.asarray(sigma, float))
-        kappa, mu, g = (np.broadcast_to(np.asarray(v, float), sigma.shape) for v in self.coefficients(sigma))
-        check_linear(self.omega, kappa, mu, self.where)
-        return subharmonic_states(sigma, self.omega, self.k, kappa, mu, g)
+        coeffs = (np.broadcast_to(np.asarray(v, float), sigma.shape) for v in self.coefficients(sigma))
+        return self._checked(sigma, *coeffs)
 
     def amplitudes(self, sigma):
-        """Steady amplitudes at σ, sorted: 0 (trivial), and the lower and upper nontrivial ones."""
-        sigma = checks.real(sigma, "sigma")
-        a, _ = self._states(sigma)
-        vals = a[0][np.isfinite(a[0])]
-        check_amplitudes(self.k, self.omega, vals, self.where)
-        return vals
+        """All real non-negative steady amplitudes at one σ, ascending."""
+        a, _ = self._states(checks.real(sigma, "sigma"))
+        return a[0][np.isfinite(a[0])]
 
     def branches(self, sigma, name="sigma") -> Branches:
-        """Columns: trivial, lower (a saddle), upper (stable) branch over an array of σ (NaN where absent)."""
+        """Amplitudes and stability over an array of σ (NaN where a column has no state)."""
         sigma = checks.real_array(sigma, "sigma", ndim=1)
         a, stable = self._states(sigma)
-        check_amplitudes(self.k, self.omega, a, self.where)
         return Branches(x=sigma, a=a, stable=stable, name=name)
+
+    def sweep(self, sigma, coefficients, x, name) -> Branches:
+        """Steady states at the detunings ``sigma`` with the coefficients (κ, μ, drive) given at
+        each point, over the swept quantity ``x`` (Λ, F̄, …)."""
+        a, stable = self._checked(np.asarray(sigma, float), *coefficients)
+        return Branches(x=np.asarray(x, float), a=a, stable=stable, name=name)
+
+    # ------------------------------------------------------------------ the curve, by c = cot γ
+    def point(self, c, sigma0=0.0, bounds=None):
+        """(σ, a) of the steady state with cot γ = c; vectorised.
+
+        With ``bounds`` the points that do not settle inside them come back as NaN.
+        """
+        c = np.asarray(c, float)
+
+        def update(s):
+            return self._sigma_of(c, *self.coefficients(s))
+
+        s0 = np.broadcast_to(np.asarray(sigma0, float), c.shape).copy()
+        if bounds is None:
+            s = settle(update, s0, self.where, bounds=self._bounds(-np.inf, np.inf))
+        else:
+            s, ok = settle(update, s0, self.where, bounds=bounds, partial=True)
+            s = np.where(ok, s, 0.5 * (bounds[0] + bounds[1]))
+        a = np.broadcast_to(self._a_of(c, *self.coefficients(s)), c.shape)
+        if bounds is not None:
+            s, a = np.where(ok, s, np.nan), np.where(ok, a, np.nan)
+        return s, a
+
+    def frequency_response(self, sigma_range, n=801) -> ResponseCurve:
+        """The σ-response over ``sigma_range``, traced through its folds, with stability.
+
+        Points are spaced evenly along the curve (in σ and a, each normalised by its range);
+        the special points of :meth:`_plan` (peak, folds) are on it exactly.
+        """
+        s0, s1 = checks.real_array(sigma_range, "sigma_range", shape=(2,))
+        if not s1 > s0:
+            raise ValueError(f"sigma_range={checks.show((float(s0), float(s1)))} must be increasing")
+        n = checks.integer(n, "n", 3, checks.MAX_POINTS)
+        frozen = self._frozen(0.5 * (s0 + s1))
+        plan = self._plan(s0, s1, frozen)
+        if plan is None:
+            return ResponseCurve(np.zeros(0), np.zeros(0), np.zeros(0, bool), name="sigma")
+        est_lo, lo, fold_c, special, (fx, fa) = plan
+        pad = 0.1 * (s1 - s0)
+        # a frozen-coefficient estimate first, so that far-off points (Ω ≤ 0 …) are never evaluated
+        with np.errstate(over="ignore", invalid="ignore"):
+            c = _dense(_GRID, lambda c: self._sigma_of(c, *frozen), est_lo - 3 * pad, s1 + 3 * pad)
+            est = self._sigma_of(c, *frozen)
+        near = (est > est_lo - 3 * pad) & (est < s1 + 3 * pad)
+        bounds = self._bounds(lo - 10 * pad, s1 + 10 * pad)
+        c, est = c[near], est[near]
+        if c.size == 0 or np.max(self._rounding(c, *frozen)) > 1e-8 * (s1 - s0):
+            return self._by_detuning(s0, s1, n)
+        s, a = self.point(c, est, bounds)
+        good = np.isfinite(s)
+        c, s, a = c[good], s[good], a[good]
+        keep = (s >= s0 - pad) & (s <= s1 + pad)
+        # in decreasing c, i.e. increasing phase γ along the curve
+        cc = np.unique(np.concatenate([_arc_resample(c, s, a, n, keep), fold_c, special]))[::-1]
+        s, a = self.point(cc, np.interp(cc, c, s), bounds)
+        inside = np.isfinite(s) & (s >= s0 - 1e-12) & (s <= s1 + 1e-12)
+        s, a, cc = s[inside], a[inside], cc[inside]
+        stable = self._stable_on(cc, s) & ~np.isin(cc, fold_c)      # a fold is not stable
+        check_amplitudes(self.k, self.omega, a, self.where)
+        return ResponseCurve(x=s, a=a, stable=stable, folds_x=fx, folds_a=fa, name="sigma")
+
+
+@dataclass(frozen=True)
+class DuffingFlow(PhaseFlow):
+    """The forced Duffing slow flow (module text); the drive is f, and γ ∈ (0, π) along the curve
+    (c = cot γ: a = f/(μ√(1 + c²)), σ = (κ + ka² + μc)/ω)."""
+
+    def _solve(self, sigma, kappa, mu, f):
+        return duffing_states(self.omega * sigma - kappa, self.k, mu, f)
+
+    def _a_of(self, c, kappa, mu, f):
+        return f / (mu * np.hypot(1.0, c))
+
+    def _cubic(self, sigma, kappa, mu, f):
+        """The steady-state cubic in x = a², k²x³ − 2kp0x² + (p0² + μ²)x − f² (module text)."""
+        p0 = self.omega * sigma - kappa
+        return self.k**2, -2.0 * self.k * p0, p0**2 + mu**2, -(f**2)
+
+    def _fold_residual(self, sigma, kappa, mu, f):
+        """The discriminant of the steady-state cubic: positive where three states exist."""
+        a, b, c, d = self._cubic(sigma, kappa, mu, f)
+        return 18 * a * b * c * d - 4 * b**3 * d + b * b * c * c - 4 * a * c**3 - 27 * a * a * d * d
+
+    def _fold_amplitude(self, sigma, kappa, mu, f):
+        """The amplitude of the double root where the discriminant vanishes (a fold)."""
+        a, b, c, d = self._cubic(sigma, kappa, mu, f)
+        return float(np.sqrt(max((9 * a * d - b * c) / (2.0 * (b * b - 3 * a * c)), 0.0)))
+
+    def _by_detuning(self, s0, s1, n):
+        """The σ-response on n detunings from the steady-state cubic (accurate in P = p0 − kx),
+        when it is single valued over the window, as it is far below the folds of a strong drive."""
+        sigma = np.linspace(s0, s1, n)
+        a, stable = self._states(sigma)
+        if np.any(np.isfinite(a).sum(axis=1) != 1):
+            return PhaseFlow._by_detuning(self, s0, s1, n)
+        j = np.argmax(np.isfinite(a), axis=1)
+        rows = np.arange(n)
+        return ResponseCurve(x=sigma, a=a[rows, j], stable=stable[rows, j], name="sigma")
+
+    def _fold_function(self, c, sigma):
+        """h = 2kf² sin³γ cos γ − μ³ (module text): negative on the stable part of the curve."""
+        _, mu, f = self.coefficients(sigma)
+        r = 1.0 / np.hypot(1.0, c)
+        return 2.0 * self.k * f**2 * r**3 * (c * r) - mu**3
+
+    def _stable_on(self, c, sigma):
+        return self._fold_function(c, sigma) < 0
+
+    def _plan(self, s0, s1, frozen):
+        _, mc, fc = frozen
+        if fc == 0:
+            raise ValueError("the drive is zero: the response is trivial (choose a nonzero force or Lambda)")
+        if mc <= 0:
+            raise ValueError("eta_bar=0 leaves the peak undamped (infinite); choose eta_bar > 0")
+        cf = self.fold_cots()
+        fs, fa = self._sorted_points(cf)
+        sel = (fs >= s0) & (fs <= s1)
+        return s0, s0, cf, np.zeros(1), (fs[sel], fa[sel])
+
+    def stable(self, a, sigma):
+        """Stability of steady states (a, σ): det of the slow-flow Jacobian > 0 (its trace is −2μ/ω)."""
+        kappa, mu, _ = self.coefficients(np.asarray(sigma, float))
+        x = np.asarray(a, float) ** 2
+        P = self.omega * np.asarray(sigma, float) - kappa - self.k * x
+        return mu**2 + P**2 - 2.0 * self.k * x * P > 0
+
+    def jacobian(self, a, sigma):
+        """Jacobian of the slow flow (a, γ) at a steady state (a, σ), shape (..., 2, 2).
+
+        At a = 0 (the unforced trivial state, where the polar form is singular) it is the
+        Cartesian linearisation, [[−μ, −P], [P, −μ]]/ω, with the same eigenvalues (−μ ± iP)/ω.
+        """
+        a, sigma = np.broadcast_arrays(np.asarray(a, dtype=float), np.asarray(sigma, float))
+        kappa, mu, _ = self.coefficients(sigma)
+        x = a * a
+        P = self.omega * sigma - kappa - self.k * x
+        w = self.omega
+        zero = a == 0.0
+        J = np.empty(a.shape + (2, 2))
+        J[..., 0, 0] = -mu / w
+        J[..., 0, 1] = np.where(zero, -P / w, -a * P / w)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            J[..., 1, 0] = np.where(zero, P / w, (-2.0 * self.k * a + P / np.where(zero, 1.0, a)) / w)
+        J[..., 1, 1] = -mu / w
+        return J
+
+    def peak(self):
+        """(σ, a) of the peak: γ = π/2 (c = 0), a = f/μ on the backbone."""
+        s, a = self.point(np.array([0.0]))
+        check_amplitudes(self.k, self.omega, a, self.where)
+        return float(s[0]), float(a[0])
+
+    def backbone(self, a):
+        """Backbone σ(a) = (κ + k a²)/ω: the free-oscillation frequency minus ω_n."""
+        a = checks.real_array(a, "a", 0.0)
+        return settle(lambda s: (self.coefficients(s)[0] + self.k * a * a) / self.omega, np.zeros_like(a),
+                      self.where)
+
+    def fold_cots(self):
+        """cot γ of the folds, γ ∈ (0, π/2): the roots of h (module text), ascending; empty if none.
+
+        The search starts from the roots with the coefficients frozen at the peak, where
+        2k f² sin³γ cos γ = μ³ has its smaller root near sin γ = (μ³/(2kf²))^{1/3}.
+        """
+        if self.k == 0:
+            return np.zeros(0)
+        s_pk, _ = self.point(np.array([0.0]))
+        kc, mc, fc = self._frozen(s_pk[0])
+        if fc == 0 or 2.0 * self.k * fc**2 * 0.33 < 0.5 * mc**3:   # max of sin³γ cos γ is 0.3248
+            return np.zeros(0)
+        g_lo = 0.5 * np.arcsin(min(1.0, (mc**3 / (2.0 * self.k * fc**2)) ** (1.0 / 3.0)))
+        c = (1.0 / np.tan(np.linspace(g_lo, np.pi / 2, 401)))[::-1]
+        est = self._sigma_of(c, kc, mc, fc)
+        span = np.ptp(est) + 1.0
+        bounds = self._bounds(est.min() - span, est.max() + span)
+        s, _ = self.point(c, est, bounds)
+        h = self._fold_function(c, np.where(np.isfinite(s), s, s_pk[0]))
+        h = np.where(np.isfinite(s), h, np.nan)
+        out = []
+        for i in np.flatnonzero(np.sign(h[:-1]) * np.sign(h[1:]) < 0):
+            def hh(cc, s_i=s[i]):
+                ss, _ = self.point(np.array([cc]), s_i, bounds)
+                return float(self._fold_function(cc, ss)[0])
+            out.append(brentq(hh, c[i], c[i + 1], xtol=1e-15, rtol=1e-15))
+        return np.array(out)
+
+    def _sorted_points(self, c):
+        if c.size == 0:
+            return np.zeros(0), np.zeros(0)
+        s, a = self.point(c)
+        o = np.argsort(s)
+        return s[o], a[o]
+
+    def frequency_folds(self):
+        """Fold points (σ, a) of the σ-response, sorted by σ (empty if it does not fold)."""
+        return self._sorted_points(self.fold_cots())
+
+
+@dataclass(frozen=True)
+class SubharmonicFlow(PhaseFlow):
+    """The 1:3 subharmonic slow flow (module text); the drive is g (a quarter of the |drive|), and
+    γ ∈ (−π, 0) along the curve (c = cot γ: a = μ√(1 + c²)/g, σ = (3/ω)(κ + ka² − μc))."""
+
+    where: str = "subharmonic resonance"
+
+    def _solve(self, sigma, kappa, mu, g):
+        return subharmonic_states(sigma, self.omega, self.k, kappa, mu, g)
+
+    _rate = 3.0
+    _turn = -1.0
+
+    def _a_of(self, c, kappa, mu, g):
+        return mu * np.hypot(1.0, c) / g
+
+    def _fold_cot(self, sigma):
+        """cot γ_f = g²/(2kμ), the fold (module text), with the coefficients at ``sigma``."""
+        _, mu, g = self.coefficients(sigma)
+        return g**2 / (2.0 * self.k * mu)
+
+    def _stable_on(self, c, sigma):
+        return c > self._fold_cot(sigma)
+
+    def _plan(self, s0, s1, frozen):
+        s_min, a_min = self.existence_point()
+        if not s_min < s1:
+            return None
+        inside = s0 <= s_min <= s1
+        fx, fa = (np.array([s_min]), np.array([a_min])) if inside else (np.zeros(0), np.zeros(0))
+        return -np.inf, min(s0, s_min), self._fold_cot(np.array([s_min])), np.zeros(0), (fx, fa)
 
     def stable(self, a, sigma):
         """Stability of steady states: a = 0 always; a nontrivial state iff R < −g²/(2k), R = ωσ/3 − κ − ka²."""
@@ -490,7 +611,7 @@ class SubharmonicFlow:
         """Jacobian of the slow flow (a, γ) at a steady state; Cartesian linearisation at a = 0."""
         a = float(a)
         sigma = float(sigma)
-        kappa, mu, g = (float(np.asarray(v).ravel()[0]) for v in self.coefficients(np.array([sigma])))
+        kappa, mu, g = self._frozen(sigma)
         w = self.omega
         if a == 0.0:
             nu = sigma / 3.0 - kappa / w
@@ -500,34 +621,6 @@ class SubharmonicFlow:
             [(-mu - 2 * g * a * np.sin(gam)) / w, -g * a * a * np.cos(gam) / w],
             [-(3.0 / w) * (2 * self.k * a + g * np.cos(gam)), (3.0 / w) * g * a * np.sin(gam)],
         ])
-
-    # ------------------------------------------------------------------ the curve, by the phase γ
-    def point(self, gamma, sigma0=0.0, bounds=None):
-        """(σ, a) of the nontrivial state with phase γ ∈ (−π, 0) (module text); vectorised.
-
-        With ``bounds`` the points that do not settle inside them come back as NaN.
-        """
-        gamma = np.asarray(gamma, float)
-
-        def update(s):
-            kappa, mu, g = self.coefficients(s)
-            return (3.0 / self.omega) * (kappa + self.k * mu**2 / (g * np.sin(gamma)) ** 2 - mu / np.tan(gamma))
-
-        s0 = np.broadcast_to(np.asarray(sigma0, float), gamma.shape).copy()
-        if bounds is None:
-            s = settle(update, s0, self.where, bounds=self._bounds(-np.inf, np.inf))
-        else:
-            s, ok = settle(update, s0, self.where, bounds=bounds, partial=True)
-            s = np.where(ok, s, 0.5 * (bounds[0] + bounds[1]))
-        kappa, mu, g = self.coefficients(s)
-        a = np.broadcast_to(-mu / (g * np.sin(gamma)), gamma.shape)
-        if bounds is not None:
-            s, a = np.where(ok, s, np.nan), np.where(ok, a, np.nan)
-        return s, a
-
-    def _fold_gamma(self, sigma):
-        kappa, mu, g = self.coefficients(sigma)
-        return -np.pi + np.arctan(2.0 * self.k * mu / g**2)   # cot γ_f = g²/(2kμ), γ_f ∈ (−π, −π/2)
 
     def _sigma_min(self, sigma):
         """The closed-form existence bound with the coefficients at ``sigma``."""
@@ -578,48 +671,19 @@ class SubharmonicFlow:
             root = brentq(E, a, b, xtol=1e-14, rtol=1e-14)
         return (float(root), self._fold_amplitude(root))
 
-    def _fold_amplitude(self, sigma):
-        kappa, mu, g = (float(np.asarray(v).ravel()[0]) for v in self.coefficients(np.array([sigma])))
+    def _fold_residual(self, sigma, kappa, mu, g):
+        """σ − σ_min with the coefficients given: non-negative where the nontrivial pair exists."""
+        return sigma - subharmonic_bound(self.omega, self.k, kappa, mu, g)
+
+    def _fold_amplitude(self, sigma, kappa=None, mu=None, g=None):
+        """The amplitude where the nontrivial pair is born (with the coefficients at σ unless given)."""
+        if kappa is None:
+            kappa, mu, g = self._frozen(sigma)
         w = self.omega
-        q, m, r = 3.0 * self.k / w, 3.0 * mu / w, (3.0 * g / w) ** 2
+        q, r = 3.0 * self.k / w, (3.0 * g / w) ** 2
         s_ = sigma - 3.0 * kappa / w
         return float(np.sqrt((2.0 * s_ * q + r) / (2.0 * q * q)))
 
     def existence_sigma(self):
         """(σ_min, σ_max) of the nontrivial response; σ_max = inf (the curve is hardening)."""
         return (self.existence_point()[0], float("inf"))
-
-    def frequency_response(self, sigma_range, n=801) -> ResponseCurve:
-        """The nontrivial σ-response over ``sigma_range``: upper (stable) and lower (unstable) branch
-        joined at the existence bound, which is the curve's fold."""
-        s0, s1 = checks.real_array(sigma_range, "sigma_range", shape=(2,))
-        if not s1 > s0:
-            raise ValueError(f"sigma_range={checks.show(tuple(sigma_range))} must be increasing")
-        n = checks.integer(n, "n", 3, checks.MAX_POINTS)
-        s_min, a_min = self.existence_point()
-        if not s_min < s1:
-            return ResponseCurve(np.zeros(0), np.zeros(0), np.zeros(0, bool), name="sigma")
-        pad = 0.1 * (s1 - s0)
-        t = np.linspace(0.0, 1.0, 4001)[1:-1]
-        g = -np.pi * (0.5 - 0.5 * np.cos(np.pi * t))          # (0, −π), dense near both ends
-        kc, mc, gc = (float(np.asarray(v).ravel()[0]) for v in self.coefficients(np.array([0.5 * (s0 + s1)])))
-        est = (3.0 / self.omega) * (kc + self.k * mc**2 / (gc * np.sin(g)) ** 2 - mc / np.tan(g))
-        near = est < s1 + 3 * pad
-        bounds = self._bounds(min(s0, s_min) - 10 * pad, s1 + 10 * pad)
-        g, est = g[near], est[near]
-        s, a = self.point(g, est, bounds)
-        good = np.isfinite(s)
-        g, s, a = g[good], s[good], a[good]
-        keep = (s >= s0 - pad) & (s <= s1 + pad)
-        gg = _arc_resample(g, s, a, n, keep)
-        gf = float(self._fold_gamma(np.array([s_min]))[0])
-        gg = np.unique(np.concatenate([gg, [gf]]))
-        s, a = self.point(gg, np.interp(gg, g[::-1], s[::-1]), bounds)
-        inside = np.isfinite(s) & (s >= s0 - 1e-12) & (s <= s1 + 1e-12)
-        s, a, gg = s[inside], a[inside], gg[inside]
-        kappa, mu, gv = self.coefficients(s)
-        stable = 1.0 / np.tan(gg) > gv**2 / (2.0 * self.k * mu)
-        check_amplitudes(self.k, self.omega, a, self.where)
-        fx = np.array([s_min]) if s0 <= s_min <= s1 else np.zeros(0)
-        fa = np.array([a_min]) if fx.size else np.zeros(0)
-        return ResponseCurve(x=s, a=a, stable=stable, folds_x=fx, folds_a=fa, name="sigma")

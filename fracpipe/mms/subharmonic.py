@@ -21,13 +21,11 @@ import numpy as np
 from scipy.optimize import brentq
 
 from .. import checks
-from ..curves import Branches
 from ..model.galerkin import Model
 from ..resonances import RESONANCES
 from .modal import secondary_terms
 from .secondary import SecondaryResonance
-from .slowflow import SubharmonicFlow, subharmonic_bound, subharmonic_states
-from .validity import check_amplitudes, check_linear
+from .slowflow import SubharmonicFlow, subharmonic_bound
 
 __all__ = ["SubharmonicResonance", "subharmonic"]
 
@@ -44,33 +42,16 @@ class SubharmonicResonance(SecondaryResonance):
     #: the row of :data:`fracpipe.resonances.RESONANCES`
     resonance = RESONANCES["subharmonic"]
 
-    def _coefficients(self, sigma, **excitation):
-        D, _, u = self._terms(sigma, **excitation)
-        kappa, mu = self._linear(D)
-        c2 = float(self.model.cubic[self.mode - 1, self.mode - 1])
-        return kappa, mu, np.abs(self.convention.subharmonic_drive(u, c2)) / 4.0
+    flow_class = SubharmonicFlow
 
-    @property
-    def flow(self) -> SubharmonicFlow:
-        """The 1:3 slow flow of this resonance (:class:`~fracpipe.mms.slowflow.SubharmonicFlow`)."""
-        return SubharmonicFlow(self.omega, self.reduction.n / 8.0, self._coefficients, self.where, self.sigma_min)
+    def _drive(self, s, u):
+        c2 = float(self.model.cubic[self.mode - 1, self.mode - 1])
+        return np.abs(self.convention.subharmonic_drive(u, c2)) / 4.0
 
     # ------------------------------------------------------------------ steady states
-    def amplitudes(self, sigma):
-        """Steady amplitudes at σ, sorted: 0 (trivial), and the lower and upper nontrivial ones."""
-        return self.flow.amplitudes(self._sigma(sigma))
-
     def stability(self, sigma):
         """Stability flags in the order of :meth:`amplitudes` (from the Jacobian eigenvalues)."""
         return np.array([bool(np.max(self.eigenvalues(a, sigma).real) < 0) for a in self.amplitudes(sigma)])
-
-    def branches(self, sigma) -> Branches:
-        """Columns: trivial, lower, upper branch over an array of σ (NaN where absent)."""
-        return self.flow.branches(np.atleast_1d(self._sigma(sigma, array=True)))
-
-    def stable(self, a, sigma):
-        """Stability of steady states (a, σ): a = 0 always, a nontrivial one on the upper branch."""
-        return self.flow.stable(checks.real_array(a, "a", 0.0), self._sigma(sigma, array=True))
 
     def phase(self, a, sigma):
         """Steady γ of a nontrivial state (g a sin γ = −μ, g a cos γ = ωσ/3 − κ − ka²)."""
@@ -92,7 +73,7 @@ class SubharmonicResonance(SecondaryResonance):
     def _exists(self, sigma, Lambda):
         """s − s* at fixed σ for an array of Λ (≥ 0 where the nontrivial response exists)."""
         kappa, mu, g = self._coefficients(np.full_like(Lambda, sigma), Lambda=Lambda)
-        return sigma - subharmonic_bound(self.omega, self.reduction.n / 8.0, kappa, mu, g)
+        return sigma - subharmonic_bound(self.omega, self.k, kappa, mu, g)
 
     def existence_Lambda(self, sigma, Lambda_max=None):
         """Intervals of Λ ≥ 0 where the nontrivial response exists at fixed σ.
@@ -151,14 +132,6 @@ class SubharmonicResonance(SecondaryResonance):
         z = (2.0 * red.omega_e * (W - 3.0 * red.omega_t) / 3.0 - D - red.n * a * a / 4.0) / (0.5 * u * a)
         A = 0.5 * a * np.exp(-1j * np.angle(z) / 3.0)
         return 2.0 * np.real(A * red.phi + P), 2.0 * np.real(1j * (W / 3.0) * A * red.phi + 1j * W * P)
-
-    def _versus(self, sigma, name, x, **excitation):
-        kappa, mu, g = self._coefficients(sigma, **excitation)
-        w, k = self.omega, self.k
-        check_linear(w, kappa - self.reduction.kappa_shift, mu, self.where)
-        a, stable = subharmonic_states(sigma, w, k, kappa, mu, g)
-        check_amplitudes(k, w, a, self.where)
-        return Branches(x=np.asarray(x, float), a=a, stable=stable, name=name)
 
 
 def subharmonic(model: Model, mode: int = 1, *, Lambda=None, F=None, convention=None) -> SubharmonicResonance:

@@ -21,12 +21,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import checks
-from ..curves import Branches
 from ..model.galerkin import Model
 from ..resonances import RESONANCES
 from .secondary import SecondaryResonance
-from .slowflow import DuffingFlow, duffing_states
-from .validity import check_amplitudes, check_hard, check_linear
+from .slowflow import DuffingFlow
 
 __all__ = ["SuperharmonicResonance", "superharmonic"]
 
@@ -43,29 +41,12 @@ class SuperharmonicResonance(SecondaryResonance):
     #: the row of :data:`fracpipe.resonances.RESONANCES`
     resonance = RESONANCES["superharmonic"]
 
-    def _coefficients(self, sigma, **excitation):
-        D, s, _ = self._terms(sigma, **excitation)
-        kappa, mu = self._linear(D)
-        return kappa, mu, np.abs(s)
+    flow_class = DuffingFlow
 
-    @property
-    def flow(self) -> DuffingFlow:
-        """The forced Duffing slow flow of this resonance (:class:`~fracpipe.mms.slowflow.DuffingFlow`)."""
-        return DuffingFlow(self.omega, self.reduction.n / 8.0, self._coefficients, self.where, self.sigma_min)
+    def _drive(self, s, u):
+        return np.abs(s)
 
     # ------------------------------------------------------------------ steady states
-    def amplitudes(self, sigma):
-        """All real non-negative steady amplitudes of the 3Ω response at σ, ascending."""
-        return self.flow.amplitudes(self._sigma(sigma))
-
-    def branches(self, sigma) -> Branches:
-        """Amplitudes and stability over an array of σ."""
-        return self.flow.branches(np.atleast_1d(self._sigma(sigma, array=True)))
-
-    def stable(self, a, sigma):
-        """Stability of steady states (a, σ)."""
-        return self.flow.stable(checks.real_array(a, "a", 0.0), self._sigma(sigma, array=True))
-
     def jacobian(self, a, sigma):
         """Slow-flow Jacobian at a steady state (same form as the primary resonance)."""
         return self.flow.jacobian(checks.real_array(a, "a", 0.0), self._sigma(sigma, array=True))
@@ -79,15 +60,8 @@ class SuperharmonicResonance(SecondaryResonance):
         return self.flow.peak()
 
     def backbone(self, a):
+        """Backbone σ(a) = (κ + k a²)/ω_e: the free-oscillation frequency minus ω_n."""
         return self.flow.backbone(a)
-
-    def _versus(self, sigma, name, x, **excitation):
-        kappa, mu, f = self._coefficients(sigma, **excitation)
-        check_linear(self.omega, kappa - self.reduction.kappa_shift, mu, self.where)
-        check_hard(self.hard_nonlinearity(sigma, **excitation), self.where)
-        a, st = duffing_states(self.omega * sigma - kappa, self.k, mu, f)
-        check_amplitudes(self.k, self.omega, a, self.where)
-        return Branches(x=np.asarray(x, float), a=a, stable=st, name=name)
 
 
 def superharmonic(model: Model, mode: int = 1, *, Lambda=None, F=None, convention=None) -> SuperharmonicResonance:
@@ -111,7 +85,7 @@ def superharmonic(model: Model, mode: int = 1, *, Lambda=None, F=None, conventio
     Raises
     ------
     ValueError
-        Λ or F̄ negative or not finite, both given, u ≥ u_cr1, invalid mode or convention,
-        an overdamped mode, or a force at a node of the mode.
+        As :func:`~fracpipe.mms.subharmonic.subharmonic` (an invalid excitation, model, mode
+        or convention).
     """
     return SuperharmonicResonance._create(model, mode, Lambda, convention, F, True)
