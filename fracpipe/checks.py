@@ -17,13 +17,16 @@ import numbers
 
 import numpy as np
 
-__all__ = ["show", "interval", "real", "integer", "real_array", "choice", "limit",
-           "MAX_POINTS", "MAX_MEMORY"]
+__all__ = ["show", "interval", "real", "integer", "real_array", "choice", "limit", "instance", "text",
+           "function", "broadcast", "MAX_POINTS", "MAX_MEMORY", "FLOAT_LIMIT"]
 
 #: Largest number of points a curve, grid or map may have unless the caller raises it.
 MAX_POINTS = 2_000_000
 #: Largest working memory (bytes) a computation may plan unless the caller raises it.
 MAX_MEMORY = 4 * 2**30
+#: The magnitude beyond which a parameter's squares and products leave the float range
+#: (1e100² = 1e200 < 1.8e308): the upper end of every unbounded parameter
+FLOAT_LIMIT = 1e100
 
 
 def show(v) -> str:
@@ -143,6 +146,39 @@ def choice(value, name, options):
     if not ok:
         raise ValueError(f"{name}={show(value)} is not valid: choose one of {', '.join(map(repr, options))}")
     return value
+
+
+def broadcast(**arrays):
+    """The arrays given by name, broadcast to one shape, or a ValueError naming both shapes."""
+    try:
+        return np.broadcast_arrays(*(np.asarray(v) for v in arrays.values()))
+    except ValueError:
+        shapes = " and ".join(f"{k} (shape {np.shape(v)})" for k, v in arrays.items())
+        raise ValueError(f"{shapes} do not broadcast to one shape: give arrays of one length, "
+                         f"or single values") from None
+
+
+def instance(value, name, cls, label=None, *, none=False):
+    """``value`` if it is an instance of ``cls`` (or None with ``none=True``), else a ValueError
+    naming the parameter, the type expected (``label``, default the class name) and the type given."""
+    if (none and value is None) or isinstance(value, cls):
+        return value
+    label = label or f"a {cls.__name__}"
+    raise ValueError(f"{name} must be {label}{' or None' if none else ''}, got {type(value).__name__}")
+
+
+def text(value, name, *, none=True):
+    """A string (or None with ``none=True``)."""
+    if (none and value is None) or isinstance(value, str):
+        return value
+    raise ValueError(f"{name}={show(value)} must be a string{' or None' if none else ''}")
+
+
+def function(value, name):
+    """A callable."""
+    if callable(value):
+        return value
+    raise ValueError(f"{name}={show(value)} must be a function")
 
 
 def limit(estimate, maximum, what, keyword, unit=""):

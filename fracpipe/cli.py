@@ -129,6 +129,9 @@ def cmd_curve(ns):
     model = Model(p, n_modes=ns.n_modes)
     kind, vs = ns.kind, ns.vs
     param_vs = vs in PARAM_FLAGS
+    _curve_options(ns)
+    if ns.sigma is None:
+        ns.sigma = 0.1
     if ns.method != "mms":
         if ns.convention != DEFAULT:
             raise CLIError(f"curve: --convention {ns.convention} applies to --method mms only; --method "
@@ -173,6 +176,25 @@ def cmd_curve(ns):
         print(f"wrote {ns.csv} ({int(np.isfinite(b.a).sum())} points)")
     else:
         sys.stdout.write(b.to_csv(header=header))
+
+
+def _unused(given, why, cmd):
+    """Refuse the options in ``given`` (flag -> value, None when not given) that were given."""
+    bad = [flag for flag, v in given.items() if v is not None]
+    if bad:
+        raise CLIError(f"{cmd}: {', '.join(bad)} {'is' if len(bad) == 1 else 'are'} not used {why}")
+
+
+def _curve_options(ns):
+    """Refuse the options of ``curve`` that this sweep would not use."""
+    vs = ns.vs
+    if vs == "sigma":
+        _unused({"--sigma": ns.sigma}, "when sigma is swept (--vs sigma)", "curve")
+    if ns.kind == "primary":
+        _unused({"--Lambda": ns.Lambda}, "by the primary resonance (its excitation is --F)", "curve")
+    if vs in ("F", "Lambda"):
+        _unused({"--F": ns.F, "--Lambda": ns.Lambda} if ns.kind != "primary" else {"--F": ns.F},
+                f"when the excitation is swept (--vs {vs})", "curve")
 
 
 def _exact_curve(ns, model):
@@ -230,12 +252,18 @@ def cmd_simulate(ns):
     model = Model(p, n_modes=ns.n_modes)
     model.require_subcritical()
     w1 = float(model.omega[0])
+    sweep = {"--sigma-from": ns.sigma_from, "--sigma-to": ns.sigma_to, "--sweep-n": ns.sweep_n,
+             "--down": ns.down or None}
     if ns.Omega is not None:
+        _unused(sweep, "with --Omega (one frequency, no sweep)", "simulate")
         Omegas = [ns.Omega]
     else:
-        if not 1 <= ns.sweep_n <= 10_000:
-            raise CLIError(f"simulate: --sweep-n={ns.sweep_n} is outside the valid range [1, 10000]")
-        Omegas = list(w1 + np.linspace(ns.sigma_from, ns.sigma_to, ns.sweep_n))
+        s0 = -0.1 if ns.sigma_from is None else ns.sigma_from
+        s1 = 0.1 if ns.sigma_to is None else ns.sigma_to
+        count = 5 if ns.sweep_n is None else ns.sweep_n
+        if not 1 <= count <= 10_000:
+            raise CLIError(f"simulate: --sweep-n={count} is outside the valid range [1, 10000]")
+        Omegas = list(w1 + np.linspace(s0, s1, count))
         if ns.down:
             Omegas = Omegas[::-1]
     if any(W <= 0 for W in Omegas):
@@ -306,7 +334,7 @@ def build_parser():
     c.add_argument("--max-points", type=_count, default=checks.MAX_POINTS,
                    help=f"largest --n accepted (default {checks.MAX_POINTS})")
     c.add_argument("--mode", type=_count, default=1)
-    c.add_argument("--sigma", type=_number, default=0.1, help="detuning when sigma is not swept")
+    c.add_argument("--sigma", type=_number, default=None, help="detuning when sigma is not swept (default 0.1)")
     c.add_argument("--F", type=_number, default=None,
                    help="force amplitude F-bar (primary: default 10; secondary: hold F fixed instead of Lambda)")
     c.add_argument("--Lambda", type=_number, default=None,
@@ -324,9 +352,10 @@ def build_parser():
     s = sub.add_parser("simulate", help="steady-state amplitudes by direct time integration",
                        description="Integrate the Galerkin ODEs to steady state and measure the forcing harmonic.")
     s.add_argument("--Omega", type=_number, help="one forcing frequency")
-    s.add_argument("--sigma-from", type=_number, default=-0.1, help="sweep: first sigma = Omega - omega_1")
-    s.add_argument("--sigma-to", type=_number, default=0.1, help="sweep: last sigma")
-    s.add_argument("--sweep-n", type=_count, default=5, help="sweep: number of frequencies")
+    s.add_argument("--sigma-from", type=_number, default=None,
+                   help="sweep: first sigma = Omega - omega_1 (default -0.1)")
+    s.add_argument("--sigma-to", type=_number, default=None, help="sweep: last sigma (default 0.1)")
+    s.add_argument("--sweep-n", type=_count, default=None, help="sweep: number of frequencies (default 5)")
     s.add_argument("--down", action="store_true", help="sweep downwards")
     s.add_argument("--F", type=_number, default=10.0)
     s.add_argument("--settle", type=_count, default=300, help="forcing periods to settle")

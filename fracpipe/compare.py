@@ -35,8 +35,8 @@ def error_along(curve: ResponseCurve, branches: Branches, skip=0) -> np.ndarray:
     the same abscissae) that has the point's stability and is nearest to it; NaN where there
     is none.  ``skip`` leaves out the first columns of ``branches`` (e.g. the subharmonic's
     trivial state)."""
-    if not isinstance(curve, ResponseCurve) or not isinstance(branches, Branches):
-        raise ValueError("error_along compares a ResponseCurve with a Branches")
+    checks.instance(curve, "curve", ResponseCurve, "a fracpipe.ResponseCurve")
+    checks.instance(branches, "branches", Branches, "a fracpipe.Branches")
     if branches.a.shape[0] != curve.x.size:
         raise ValueError(f"branches must be computed at the curve's {curve.x.size} abscissae, got "
                          f"{branches.a.shape[0]}")
@@ -75,11 +75,16 @@ def check_by_simulation(curve: ResponseCurve, picks, *, settle_periods=150, meas
     from .simulate import steady_response
     if not isinstance(curve, ResponseCurve) or curve.resonance is None or curve.source is None \
             or not hasattr(curve.source, "states"):
-        raise ValueError("check_by_simulation takes a harmonic-balance curve from a resonance's "
-                         "frequency_response(..., method='hb')")
+        raise ValueError(f"curve must be a harmonic-balance curve from a resonance's "
+                         f"frequency_response(..., method='hb'), got {type(curve).__name__}")
     r = curve.resonance
+    settle_periods = checks.integer(settle_periods, "settle_periods", 0)
+    measure_periods = checks.integer(measure_periods, "measure_periods", 1)
+    steps_per_period = checks.integer(steps_per_period, "steps_per_period", 4)
+    tol = checks.real(tol, "tol", 0.0, 1.0, lo_open=True)
+    leave = checks.real(leave, "leave", 0.0, checks.FLOAT_LIMIT, lo_open=True)
     out = []
-    for s in checks.real_array(picks, "picks", ndim=1):
+    for s in checks.real_array(picks, "picks", -checks.FLOAT_LIMIT, checks.FLOAT_LIMIT, ndim=1):
         i = int(np.argmin(np.abs(curve.x - s) + 1e9 * (~np.isfinite(curve.a))))
         st = curve.source.states[i]
         y0, v0 = st.initial_state()

@@ -32,7 +32,47 @@ def writable_path(path, name="path"):
     return check_path(path, name)
 
 
+def _numbers(value, name, ndim, nan=False):
+    """A float array of ``ndim`` dimensions, finite (NaN allowed with ``nan``: the padding)."""
+    arr = np.asarray(value) if not isinstance(value, (str, bytes)) and value is not None else np.asarray(object())
+    if arr.dtype.kind not in "iuf" or arr.ndim != ndim:
+        raise ValueError(f"{name} must be a {ndim}-D array of real numbers, got {checks.show(value)}")
+    arr = arr.astype(float)
+    if np.any(np.isinf(arr)) or (not nan and np.any(np.isnan(arr))):
+        raise ValueError(f"{name} must be finite{' (NaN only as padding)' if nan else ''}")
+    return arr
+
+
+def _flags(value, name):
+    """A boolean array (booleans, or the integers 0 and 1)."""
+    arr = np.asarray(value) if not isinstance(value, (str, bytes)) and value is not None else np.asarray(object())
+    if arr.dtype.kind not in "biu" or arr.ndim == 0 or arr.dtype.kind in "iu" and np.any((arr != 0) & (arr != 1)):
+        raise ValueError(f"{name} must be an array of booleans, got {checks.show(value)}")
+    return arr.astype(bool)
+
+
+def _conversion(xmap, a_scale, name, a_name):
+    """The checked arguments of ``converted``."""
+    checks.function(xmap, "xmap")
+    a_scale = checks.real(a_scale, "a_scale", 0.0, checks.FLOAT_LIMIT, lo_open=True)
+    checks.text(name, "name", none=False)
+    checks.text(a_name, "a_name", none=False)
+    return xmap, a_scale
+
+
+def _mapped(xmap, x):
+    """xmap(x), which must be finite and of x's shape."""
+    try:
+        y = np.asarray(xmap(x), float)
+    except (TypeError, ValueError) as e:
+        raise ValueError(f"xmap must map an array of x to numbers: {e}") from None
+    if y.shape != np.shape(x) or not np.all(np.isfinite(y)):
+        raise ValueError(f"xmap must return finite numbers of the shape of x, {np.shape(x)}")
+    return y
+
+
 def _write(rows, columns, path, header):
+    checks.text(header, "header")
     buf = io.StringIO()
     for line in (header or "").splitlines():
         buf.write(f"# {line}\n")
@@ -68,11 +108,17 @@ class Branches:
     a_name: str = "a"
 
     def __post_init__(self):
-        x, a, st = (np.asarray(v) for v in (self.x, self.a, self.stable))
-        if x.ndim != 1 or a.ndim != 2 or a.shape[0] != x.size:
+        x = _numbers(self.x, "x", 1)
+        a = _numbers(self.a, "a", 2, nan=True)
+        st = _flags(self.stable, "stable")
+        if a.shape[0] != x.size:
             raise ValueError(f"a must have shape (len(x), K) = ({x.size}, K), got {a.shape} (x: {x.shape})")
         if st.shape != a.shape:
             raise ValueError(f"stable must have the shape of a, {a.shape}; got {st.shape}")
+        checks.text(self.name, "name", none=False)
+        checks.text(self.a_name, "a_name", none=False)
+        for k, v in (("x", x), ("a", a), ("stable", st)):
+            object.__setattr__(self, k, v)
 
     @property
     def count(self) -> np.ndarray:
@@ -111,7 +157,8 @@ class Branches:
 
     def converted(self, xmap, a_scale, name, a_name):
         """The same states with x → ``xmap(x)`` and a → ``a_scale``·a (e.g. SI units)."""
-        return replace(self, x=np.asarray(xmap(self.x), float), a=self.a * a_scale, name=name, a_name=a_name)
+        xmap, a_scale = _conversion(xmap, a_scale, name, a_name)
+        return replace(self, x=_mapped(xmap, self.x), a=self.a * a_scale, name=name, a_name=a_name)
 
     def to_csv(self, path=None, header=None):
         """Write one row per steady state: ``name, branch, a_name, stable``.
@@ -176,19 +223,34 @@ class ResponseCurve:
     resonance: object = field(default=None, repr=False, compare=False)
 
     def __post_init__(self):
-        x, a, st = (np.asarray(v) for v in (self.x, self.a, self.stable))
-        if x.ndim != 1 or a.shape != x.shape or st.shape != x.shape:
+        x = _numbers(self.x, "x", 1)
+        a = _numbers(self.a, "a", 1, nan=True)
+        st = _flags(self.stable, "stable")
+        if a.shape != x.shape or st.shape != x.shape:
             raise ValueError(f"x, a and stable must be 1-D of one length; got {x.shape}, {a.shape}, {st.shape}")
-        und = np.zeros(x.shape, bool) if self.undetermined is None else np.asarray(self.undetermined, bool)
+        und = np.zeros(x.shape, bool) if self.undetermined is None else _flags(self.undetermined, "undetermined")
         if und.shape != x.shape:
             raise ValueError(f"undetermined must have the shape of x, {x.shape}; got {und.shape}")
-        object.__setattr__(self, "undetermined", und)
-        for k, v in dict(self.extra).items():
-            if np.shape(v) != x.shape:
-                raise ValueError(f"extra column {k!r} must have the shape of x, {x.shape}; got {np.shape(v)}")
-        if np.shape(self.folds_x) != np.shape(self.folds_a):
-            raise ValueError(f"folds_x and folds_a must have one length; got {np.shape(self.folds_x)}, "
-                             f"{np.shape(self.folds_a)}")
+        fx, fa = _numbers(self.folds_x, "folds_x", 1), _numbers(self.folds_a, "folds_a", 1)
+        if fx.shape != fa.shape:
+            raise ValueError(f"folds_x and folds_a must have one length; got {fx.shape}, {fa.shape}")
+        checks.text(self.name, "name", none=False)
+        checks.text(self.a_name, "a_name", none=False)
+        brk = np.asarray(self.breaks) if not isinstance(self.breaks, (str, bytes)) and self.breaks is not None \
+            else np.asarray(object())
+        if brk.ndim != 1 or brk.dtype.kind not in "iu" and brk.size or np.any((brk < 0) | (brk > x.size)):
+            raise ValueError(f"breaks={checks.show(self.breaks)} must be a 1-D array of indices in [0, {x.size}]")
+        if not isinstance(self.extra, dict):
+            raise ValueError(f"extra must be a dict of columns, got {type(self.extra).__name__}")
+        for k, v in self.extra.items():
+            if not isinstance(k, str) or np.shape(v) != x.shape:
+                raise ValueError(f"extra column {k!r} must be named by a string and have the shape of x, "
+                                 f"{x.shape}; got {np.shape(v)}")
+        from .resonances import Resonance
+        checks.instance(self.resonance, "resonance", Resonance, "a fracpipe.resonances.Resonance", none=True)
+        for k, v in (("x", x), ("a", a), ("stable", st), ("undetermined", und), ("folds_x", fx), ("folds_a", fa),
+                     ("breaks", brk.astype(int))):
+            object.__setattr__(self, k, v)
 
     @property
     def peak(self):
@@ -213,8 +275,9 @@ class ResponseCurve:
 
     def converted(self, xmap, a_scale, name, a_name):
         """The same curve with x → ``xmap(x)`` and a → ``a_scale``·a (e.g. SI units)."""
-        fx = np.asarray(xmap(self.folds_x), float) if self.folds_x.size else self.folds_x
-        return replace(self, x=np.asarray(xmap(self.x), float), a=self.a * a_scale, folds_x=fx,
+        xmap, a_scale = _conversion(xmap, a_scale, name, a_name)
+        fx = _mapped(xmap, self.folds_x) if self.folds_x.size else self.folds_x
+        return replace(self, x=_mapped(xmap, self.x), a=self.a * a_scale, folds_x=fx,
                        folds_a=self.folds_a * a_scale, name=name, a_name=a_name)
 
     def to_csv(self, path=None, header=None, extra=False):

@@ -34,6 +34,8 @@ from .output import deliver
 from .model.galerkin import Model
 from .model.params import Params
 from .parallel import check_executor, map_items
+from .mms.analysis import SIGMA_LIMIT
+from .mms.secondary import LAMBDA_LIMIT
 from .resonances import NAMES, RESONANCES
 
 __all__ = ["Map", "stable_count", "existence_region", "KINDS", "METHODS"]
@@ -224,7 +226,7 @@ def stable_count(kind, x, y, *, sigma=None, params=None, n_modes=2, method="mms"
     if "sigma" not in axes:
         if sigma is None:
             raise ValueError("sigma is not an axis: give sigma= (the detuning of the map)")
-        sigma = checks.real(sigma, "sigma")
+        sigma = checks.real(sigma, "sigma", -SIGMA_LIMIT, SIGMA_LIMIT)
     elif sigma is not None:
         raise ValueError("sigma is an axis: do not give sigma= as well")
     if kind == "primary":
@@ -233,7 +235,9 @@ def stable_count(kind, x, y, *, sigma=None, params=None, n_modes=2, method="mms"
         if "F" not in axes:
             if F is None:
                 raise ValueError("F is not an axis: give F= (the force of the map)")
-            F = checks.real(F, "F", 0.0, lo_open=True)
+            F = checks.real(F, "F", 0.0, checks.FLOAT_LIMIT, lo_open=True)
+        elif F is not None:
+            raise ValueError("F is an axis: do not give F= as well")
     else:
         exc = [a for a in ("F", "Lambda") if a in axes]
         if len(exc) == 2:
@@ -246,9 +250,9 @@ def stable_count(kind, x, y, *, sigma=None, params=None, n_modes=2, method="mms"
         if not exc and not given:
             Lambda = 1.0
         if F is not None:
-            F = checks.real(F, "F", 0.0, lo_open=True)
+            F = checks.real(F, "F", 0.0, checks.FLOAT_LIMIT, lo_open=True)
         if Lambda is not None:
-            Lambda = checks.real(Lambda, "Lambda", 0.0, lo_open=True)
+            Lambda = checks.real(Lambda, "Lambda", 0.0, LAMBDA_LIMIT, lo_open=True)
     from .mms import resolve
     conv = resolve(convention).name
     # check the model once (mode shapes, subcritical flow at the base point)

@@ -133,7 +133,7 @@ API = [
     ("super-fr-n0", lambda: SH.frequency_response((-1, 1), n=0), "n"),
     ("super-response-vs-bogus", lambda: SH.response_vs("bogus", [1.0], 0.0), "name"),
     ("super-response-vs-Lambda-nan", lambda: SH.response_vs_Lambda([0.5, NAN], 0.0), "Lambda"),
-    ("super-response-vs-force-empty", lambda: SH.response_vs_force([], 0.0), "F is empty"),
+    ("super-response-vs-force-empty", lambda: SH.response_vs_force([], 0.0), "forces is empty"),
     ("super-far-detuning", lambda: SH.branches(np.array([-5.0, 0.0, 200.0])), None),
     ("sub-Lambda-zero-valid", lambda: SB.__class__.build(M1, 1, SB.convention, 0.0, None).branches(np.array([0.0, 5.0])),
      None),
@@ -365,3 +365,18 @@ def test_the_ends_of_the_float_range_are_refused_by_name(call, fragment):
 def test_large_valid_values_give_finite_answers():
     assert np.all(np.isfinite(Model(Params(gamma=1e100), n_modes=64).c1))
     assert np.all(np.isfinite(primary(M1).amplitudes(0.0, 1e90)))
+
+
+@pytest.mark.parametrize("call, names", [
+    (lambda: PR.force_of([1.0, 2.0], [0.1, 0.2, 0.3]), ("a (shape (2,))", "sigma (shape (3,))")),
+    (lambda: PR.jacobian([1.0, 2.0], [0.1, 0.2, 0.3]), ("a (shape (2,))", "sigma (shape (3,))")),
+    (lambda: SB.stable([1.0, 2.0], [2.1, 2.2, 2.3]), ("a (shape (2,))", "sigma (shape (3,))")),
+    (lambda: SH.hard([0.1, 0.2], Lambda=[1.0, 2.0, 3.0]), ("sigma (shape (2,))", "Lambda (shape (3,))")),
+    (lambda: force_from_Lambda(M1, [1.0, 2.0], [6.0, 7.0, 8.0]), ("Lambda (shape (2,))", "Omega (shape (3,))")),
+    (lambda: integrate(M1, 1.0, 0.01, F=[1.0, 2.0], Omega=[1.0, 2.0, 3.0]), ("F (shape (2,))", "Omega (shape (3,))")),
+    (lambda: sweep(M1, [1.0, 2.0], [6.0, 7.0, 8.0]), ("F (shape (2,))", "Omegas (shape (3,))")),
+])
+def test_shape_mismatches_name_both_arguments(call, names):
+    with pytest.raises(ValueError) as e:
+        call()
+    assert all(n in str(e.value) for n in names), str(e.value)

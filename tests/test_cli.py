@@ -52,12 +52,18 @@ def test_curve_secondary_vs_beta_to_stdout():
     (["curve", "primary", "--alpha", "1.5"], "alpha=1.5 is outside the valid range (0, 1]"),
     (["curve", "primary", "--u", "3.5"], "u_cr1 = 3.29691"),
     (["curve", "primary", "--vs", "Lambda"], "--vs Lambda is for the secondary resonances"),
-    (["curve", "superharmonic", "--Lambda", "-1"], "Lambda=-1 is outside the valid range [0, inf)"),
+    (["curve", "superharmonic", "--Lambda", "-1"], "Lambda=-1 is outside the valid range [0, 1e+30]"),
     (["curve", "primary", "--mode", "2"], "mode 2 is not excited"),
     (["figure", "30"], "N=30 is outside the valid range [2, 26]"),
     (["figure", "4", "--out", "x.gif"], "must end in .png, .svg or .pdf"),
     (["curve", "primary", "--n", "1"], "--n=1 is outside the valid range [2, 2000000]"),
     (["curve", "primary", "--alpha", "abc"], "invalid float value: 'abc'"),
+    # every option is used by the subcommand or refused
+    (["curve", "primary", "--sigma", "0.2"], "--sigma is not used when sigma is swept"),
+    (["curve", "primary", "--Lambda", "1"], "--Lambda is not used by the primary resonance"),
+    (["curve", "superharmonic", "--vs", "F", "--F", "3"], "--F is not used when the excitation is swept"),
+    (["curve", "subharmonic", "--vs", "Lambda", "--Lambda", "1"], "--Lambda is not used when the excitation"),
+    (["simulate", "--Omega", "6", "--sweep-n", "3", "--down"], "--sweep-n, --down are not used with --Omega"),
 ])
 def test_bad_arguments_give_one_line_errors(args, fragment):
     r = run(*args)

@@ -180,7 +180,7 @@ def test_continuation_in_a_parameter_and_in_force():
 
 
 @pytest.mark.parametrize("call, fragment", [
-    (lambda m: hb.solve(m, 10.0, -1.0), "Omega=-1.0 is outside the valid range (0, inf)"),
+    (lambda m: hb.solve(m, 10.0, -1.0), "Omega=-1.0 is outside the valid range (0, 1e+100]"),
     (lambda m: hb.solve(m, np.nan, 6.0), "F=nan must be a finite number"),
     (lambda m: hb.solve(m, 10.0, 6.0, period=0), "period=0 is outside"),
     (lambda m: hb.solve(m, 10.0, 6.0, n_harmonics=0), "n_harmonics=0 is outside"),

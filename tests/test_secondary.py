@@ -128,7 +128,7 @@ def test_subharmonic_derived_has_c2_on_the_right():
 
 
 def test_invalid_secondary_inputs():
-    with pytest.raises(ValueError, match=r"Lambda=-1.0 is outside the valid range \[0, inf\)"):
+    with pytest.raises(ValueError, match=r"Lambda=-1.0 is outside the valid range \[0, 1e\+30\]"):
         superharmonic(M3, 1, Lambda=-1.0)
     with pytest.raises(ValueError, match="Lambda=-0.5 is outside"):
         subharmonic(M3, 1, Lambda=-0.5)

@@ -21,7 +21,7 @@ import numpy as np
 from .. import checks
 from ..curves import ResponseCurve
 from .residual import HBSystem
-from .solve import HARMONIC_TOL, H_MAX, PeriodicState, _tail, newton
+from .solve import HARMONIC_TOL, H_MAX, TOL_MIN, PeriodicState, _tail, newton
 
 __all__ = ["continue_curve", "Branch", "states_at"]
 
@@ -210,8 +210,7 @@ def states_at(branch, value):
     there with its own Floquet verdict, one per crossing of the branch (fold states in their
     places); a crossing where Newton's method fails, or two crossings that reach one state,
     give None in their places (undetermined)."""
-    if not isinstance(branch, Branch):
-        raise ValueError(f"branch must be a fracpipe.hb.Branch, got {type(branch).__name__}")
+    checks.instance(branch, "branch", Branch, "a fracpipe.hb.Branch")
     if branch.param not in ("Omega", "F"):
         raise ValueError(f"states_at takes a branch in Omega or F, not in {branch.param!r}")
     value = checks.real(value, "value")
@@ -278,20 +277,23 @@ def continue_curve(state: PeriodicState, param="Omega", stop=None, *, ds=None, d
         For invalid input, or when the continuation cannot step on (the message says where
         and why).
     """
-    if not isinstance(state, PeriodicState):
-        raise ValueError(f"state must be a fracpipe.hb.PeriodicState, got {type(state).__name__}")
+    checks.instance(state, "state", PeriodicState, "a fracpipe.hb.PeriodicState")
     fields = list(state.model.params.to_dict())
     checks.choice(param, "param", ("Omega", "F", *fields))
     p0 = float(_param_of(state, param))
-    stop = checks.real(stop, "stop")
+    reach = 1e6 * max(1.0, abs(p0))
+    stop = checks.real(stop, "stop", p0 - reach, p0 + reach,
+                       hint=f" (within a million times the start's {param}={p0:.8g} of it)")
     if stop == p0:
         raise ValueError(f"stop={checks.show(stop)} equals the start's {param}")
+    tol = checks.real(tol, "tol", TOL_MIN, 1e-3, hint=" (below, double precision cannot reach it)")
+    harmonic_tol = checks.real(harmonic_tol, "harmonic_tol", 0.0, 1e-2, lo_open=True)
     max_points = checks.integer(max_points, "max_points", 2, checks.MAX_POINTS)
     span = abs(stop - p0)
     if bounds is None:
         lo, hi = sorted((p0 - 0.5 * (stop - p0), stop))
     else:
-        lo, hi = checks.real_array(bounds, "bounds", shape=(2,))
+        lo, hi = checks.real_array(bounds, "bounds", -checks.FLOAT_LIMIT, checks.FLOAT_LIMIT, shape=(2,))
         if not lo < hi:
             raise ValueError(f"bounds={checks.show(tuple(bounds))} must be increasing (lo < hi)")
         if not lo <= p0 <= hi:
@@ -308,9 +310,10 @@ def continue_curve(state: PeriodicState, param="Omega", stop=None, *, ds=None, d
     x = np.array(state.x, float)
     xs = max(float(np.max(np.abs(x))), 1e-12)
     ps = span
-    ds = 1.0 / 200.0 if ds is None else checks.real(ds, "ds", 0.0, lo_open=True)
-    ds_max = 1.0 / 60.0 if ds_max is None else checks.real(ds_max, "ds_max", 0.0, lo_open=True)
     ds_min = 1e-9
+    hint = " (a fraction of the scaled way to stop)"
+    ds = 1.0 / 200.0 if ds is None else checks.real(ds, "ds", ds_min, 1.0, hint=hint)
+    ds_max = 1.0 / 60.0 if ds_max is None else checks.real(ds_max, "ds_max", ds_min, 1.0, hint=hint)
 
     def tangent(x, p, t_prev, jac=None):
         Rx, Rp = prob.jac(x, p, H) if jac is None else jac

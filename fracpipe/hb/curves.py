@@ -24,11 +24,16 @@ from .. import checks
 from ..curves import ResponseCurve
 from ..model.galerkin import Model
 from ..resonances import RESONANCES, resonance
-from .continuation import continue_curve
+from .continuation import Branch, continue_curve
 from .solve import PeriodicState, solve
 
 __all__ = ["KINDS", "frequency_branch", "force_branch", "curve", "switch_to_subharmonic", "subharmonic_states",
            "start_state"]
+
+#: The smallest force amplitude of an exact curve (its amplitudes and their cubes stay normal
+#: floating-point numbers), and the largest detuning (as the multiple scales')
+F_MIN = 1e-100
+SIGMA_LIMIT = 1e50
 
 #: kind -> (period ν, harmonic of Ω/ν that resonates, Ω(σ, ω_n), σ(Ω, ω_n)), read from the
 #: resonance table (:data:`fracpipe.resonances.RESONANCES`)
@@ -106,9 +111,14 @@ def extras(states, model):
 def curve(branch, kind, mode, name="sigma"):
     """The ResponseCurve of a continued branch in the book's columns: the detuning σ (or F̄), the
     amplitude ``a`` of the resonant component of ψ_mode (the resonance table's harmonic), the
-    stability, and every mode's harmonics as extra columns; ``source`` is the branch."""
+    stability, and every mode's harmonics as extra columns; ``source`` is the branch.  ``name``
+    is ``"sigma"`` (the branch's Ω shown as the detuning of ``kind``) or the branch's own
+    parameter."""
+    checks.instance(branch, "branch", Branch, "a fracpipe.hb.Branch")
     r = resonance(kind)
     model = branch.states[0].model if branch.states else None
+    mode = model.require_mode(mode) if model is not None else checks.integer(mode, "mode", 1)
+    checks.choice(name, "name", ("sigma", branch.param))
     w = float(model.omega[mode - 1]) if model is not None else 0.0
     xmap = (lambda W: r.sigma(np.asarray(W, float), w)) if name == "sigma" else None
     c = branch.curve(mode, r.harmonic, x=xmap, name=name)
@@ -120,6 +130,9 @@ def start_state(model: Model, F, Omega, *, period=1, guess=None, mode=1, harmoni
     """A periodic state at (F̄, Ω) to start a continuation from: :func:`solve`, and where Newton's
     method fails from the linear response, the continuation in F̄ from a weak force (where the
     response is linear and Newton converges) up to F̄ at the same Ω."""
+    checks.instance(model, "model", Model, "a fracpipe.Model")
+    F = checks.real(F, "F", -checks.FLOAT_LIMIT, checks.FLOAT_LIMIT)
+    Omega = checks.real(Omega, "Omega", 0.0, checks.FLOAT_LIMIT, lo_open=True)
     try:
         return solve(model, F, Omega, period=period, guess=guess, mode=mode, harmonic=harmonic)
     except ValueError as first:
@@ -243,13 +256,12 @@ def frequency_branch(model: Model, F, sigma_range, *, kind="primary", mode=1, ds
         Each state's Floquet verdict along the way (the maps, which solve their own states at
         the grid values, pass False).
     """
-    if not isinstance(model, Model):
-        raise ValueError(f"model must be a fracpipe.Model, got {type(model).__name__}")
+    checks.instance(model, "model", Model, "a fracpipe.Model")
     period, harmonic, to_Omega, _ = _kind(kind)
     mode = model.require_excited(mode)
     model.require_subcritical()
-    F = checks.real(F, "F")
-    s0, s1 = checks.real_array(sigma_range, "sigma_range", shape=(2,))
+    F = _exact_force(F)
+    s0, s1 = checks.real_array(sigma_range, "sigma_range", -SIGMA_LIMIT, SIGMA_LIMIT, shape=(2,))
     if not s1 > s0:
         raise ValueError(f"sigma_range={checks.show(tuple(sigma_range))} must be increasing")
     w = float(model.omega[mode - 1])
@@ -298,8 +310,7 @@ def force_branch(model: Model, sigma, F_max, *, kind="primary", mode=1, ds_max=N
     """The continued branch of the exact periodic response at fixed σ versus F̄ ∈ (0, F_max],
     through its folds (a :class:`~fracpipe.hb.continuation.Branch` in F̄); the implementation
     behind ``primary(m).force_response(sigma, F_max, method="hb")``."""
-    if not isinstance(model, Model):
-        raise ValueError(f"model must be a fracpipe.Model, got {type(model).__name__}")
+    checks.instance(model, "model", Model, "a fracpipe.Model")
     period, harmonic, to_Omega, _ = _kind(kind)
     if kind == "subharmonic":
         raise ValueError("kind='subharmonic': its F-response starts on a separate branch; use frequency_response "
@@ -307,14 +318,27 @@ def force_branch(model: Model, sigma, F_max, *, kind="primary", mode=1, ds_max=N
     mode = model.require_excited(mode)
     model.require_subcritical()
     w = float(model.omega[mode - 1])
-    sigma = checks.real(sigma, "sigma")
+    sigma = checks.real(sigma, "sigma", -SIGMA_LIMIT, SIGMA_LIMIT)
     W = to_Omega(sigma, w)
     if W <= 0:
         raise ValueError(f"sigma={checks.show(sigma)} gives Omega <= 0 for the {kind} resonance")
-    F_max = checks.real(F_max, "F_max", 0.0, lo_open=True)
+    F_max = checks.real(F_max, "F_max", F_MIN, checks.FLOAT_LIMIT,
+                        hint=" (below, the amplitudes underflow; beyond, the float range ends)")
     kw = dict(max_points=max_points, stability=stability) | ({} if ds_max is None else dict(ds_max=ds_max))
-    start = solve(model, 1e-3 * F_max, W, period=period)
+    try:
+        start = solve(model, 1e-3 * F_max, W, period=period)
+    except ValueError as e:
+        raise ValueError(f"F_max={checks.show(F_max)}: the start at F = F_max/1000 fails: {e}") from None
     return continue_curve(start, "F", F_max, bounds=(0.0, F_max), **kw)
+
+
+def _exact_force(F):
+    """A force amplitude for an exact frequency response: F_MIN ≤ |F| ≤ FLOAT_LIMIT."""
+    F = checks.real(F, "F", -checks.FLOAT_LIMIT, checks.FLOAT_LIMIT)
+    if abs(F) < F_MIN:
+        raise ValueError(f"F={checks.show(F)} is below {F_MIN:g} in magnitude: the response is zero or "
+                         f"underflows; choose |F| >= {F_MIN:g}")
+    return F
 
 
 def _empty(kind):

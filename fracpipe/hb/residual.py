@@ -112,7 +112,7 @@ class HBSystem:
         """Complex L_k, k = 1 … H, shape (H, N, N), and the derivative dL_k/dΩ."""
         w = Omega / self.period
         k = np.arange(1, self.H + 1)
-        L, dQ = self.model.dynamic_stiffness(1j * k * w, derivative=True)     # Q(ikw), Q'(ikw)
+        L, dQ = self.model._dynamic(1j * k * w, True)     # Q(ikw), Q'(ikw)
         return L, dQ * (1j * k / self.period)[:, None, None]                    # dL/dΩ = Q'(ikw)·ik/ν
 
     def _real(self, L, diag0=None):

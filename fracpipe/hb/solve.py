@@ -22,7 +22,10 @@ from .. import checks
 from ..model.galerkin import Model
 from .residual import HBSystem
 
-__all__ = ["PeriodicState", "solve", "newton", "HARMONIC_TOL", "H_MAX"]
+__all__ = ["PeriodicState", "solve", "newton", "HARMONIC_TOL", "H_MAX", "TOL_MIN"]
+
+#: The smallest Newton tolerance accepted: the scaled residual of a double-precision state
+TOL_MIN = 1e-15
 
 #: default relative weight of the highest retained harmonics below which H is enough
 HARMONIC_TOL = 1e-8
@@ -214,14 +217,13 @@ def solve(model: Model, F, Omega, *, period=1, guess=None, mode=1, harmonic=1, n
 
         hb.solve(model, F, 3 * omega_1 + sigma, period=3, guess=a0)
     """
-    if not isinstance(model, Model):
-        raise ValueError(f"model must be a fracpipe.Model, got {type(model).__name__}")
+    checks.instance(model, "model", Model, "a fracpipe.Model")
     model.require_subcritical()
-    F = checks.real(F, "F")
-    Omega = checks.real(Omega, "Omega", 0.0, lo_open=True)
+    F = checks.real(F, "F", -checks.FLOAT_LIMIT, checks.FLOAT_LIMIT)
+    Omega = checks.real(Omega, "Omega", 0.0, checks.FLOAT_LIMIT, lo_open=True)
     period = checks.integer(period, "period", 1, 9)
     mode = model.require_mode(mode)
-    tol = checks.real(tol, "tol", 0.0, 1e-3, lo_open=True)
+    tol = checks.real(tol, "tol", TOL_MIN, 1e-3, hint=" (below, double precision cannot reach it)")
     harmonic_tol = checks.real(harmonic_tol, "harmonic_tol", 0.0, 1e-2, lo_open=True)
     n_phases = checks.integer(n_phases, "n_phases", 1, 360)
     adaptive = n_harmonics is None
@@ -236,7 +238,7 @@ def solve(model: Model, F, Omega, *, period=1, guess=None, mode=1, harmonic=1, n
     if guess is None:
         starts = [c_lin]
     else:
-        a0 = checks.real(guess, "guess", 0.0)
+        a0 = checks.real(guess, "guess", 0.0, checks.FLOAT_LIMIT)
         starts = []
         for ph in np.linspace(0.0, 2.0 * np.pi, n_phases, endpoint=False):
             c = c_lin.copy()
@@ -249,8 +251,9 @@ def solve(model: Model, F, Omega, *, period=1, guess=None, mode=1, harmonic=1, n
         except ConvergenceError as e:
             last = e
     if not found:
+        given = "" if guess is None else f" (guess={checks.show(guess)})"
         raise ValueError(f"no periodic state found at Omega={Omega:.6g}, F={F:.6g} from "
-                         f"{len(starts)} start(s): {last}")
+                         f"{len(starts)} start(s){given}: {last}")
     if guess is None:
         return found[0]
     return min(found, key=lambda s: abs(s.amplitude(mode, harmonic) - a0))

@@ -125,7 +125,7 @@ class _Hill:
 
     def Q(self, s):
         """Q(s) and Q'(s) for s of shape (...,): shapes (..., N, N) (:meth:`Model.dynamic_stiffness`)."""
-        return self.model.dynamic_stiffness(s, derivative=True)
+        return self.model._dynamic(np.asarray(s, complex), True)
 
     def T(self, lam, derivative=True):
         """T(λ) (and T'(λ)) for each λ of the array ``lam``: shapes (B, n, n)."""
@@ -221,7 +221,7 @@ def _linearised(P: _Hill, y):
     N, K, w = P.N, P.k.size, P.w
     s0 = 1j * (y + P.k * w)
     s0 = np.where(np.abs(s0) < 1e-3 * w, 1e-3j * w, s0)                   # off the branch point
-    Q0, dQ0 = P.model.dynamic_stiffness(s0, derivative=True)              # (K, N, N)
+    Q0, dQ0 = P.model._dynamic(np.asarray(s0, complex), True)              # (K, N, N)
     mu = s0 - 1j * P.k * w                                                # λ at δ = 0, per block
     # one shift for all blocks (δ measured from iy); a block moved off the branch point keeps
     # its tangent, shifted to iy: Q(s0) + Q′(s0)(iy − mu) is its value there
@@ -482,8 +482,7 @@ def floquet(state, previous=None, newton_steps=30) -> Floquet:
     """
     from .solve import PeriodicState
     from .. import checks
-    if not isinstance(state, PeriodicState):
-        raise ValueError(f"state must be a fracpipe.hb.PeriodicState, got {type(state).__name__}")
+    checks.instance(state, "state", PeriodicState, "a fracpipe.hb.PeriodicState")
     if previous is not None and not isinstance(previous, Floquet):
         raise ValueError(f"previous must be a fracpipe.hb.Floquet or None, got {type(previous).__name__}")
     newton_steps = checks.integer(newton_steps, "newton_steps", 1, 1000)

@@ -15,14 +15,18 @@ from ..model.galerkin import Model
 from .conventions import resolve
 from .validity import Where, nonlinear_shift
 
-__all__ = ["ResonanceAnalysis", "validated"]
+__all__ = ["ResonanceAnalysis", "validated", "SIGMA_LIMIT", "A_LIMIT"]
+
+#: The largest detuning and amplitude accepted: the slow flows' products (a⁶, σ²a², the
+#: hard response at Ω(σ)) stay in the float range
+SIGMA_LIMIT = 1e50
+A_LIMIT = 1e50
 
 
 def validated(model, mode, convention):
     """(convention, mode) after the checks every analysis makes: a Model below divergence, an
     excited mode, a known convention."""
-    if not isinstance(model, Model):
-        raise ValueError(f"model must be a fracpipe.Model, got {type(model).__name__}")
+    checks.instance(model, "model", Model, "a fracpipe.Model")
     conv = resolve(convention)
     mode = model.require_excited(mode)
     model.require_subcritical()
@@ -46,20 +50,32 @@ class ResonanceAnalysis:
     def Omega(self, sigma):
         """The forcing frequency at detuning σ (the resonance table's Ω(σ): Ω = ω_n + σ,
         3Ω = ω_n + σ or Ω = 3ω_n + σ)."""
-        return self.resonance.Omega(sigma, self.reduction.omega_n)
+        return self.resonance.Omega(self._sigma(sigma, array=True), self.reduction.omega_n)
 
     def _sigma(self, sigma, array=False):
         lo = self.sigma_min
         hint = (f" (Omega must be positive: sigma > {lo:.6g}, omega_{self.mode} = "
-                f"{self.reduction.omega_n:.6g})")
+                f"{self.reduction.omega_n:.6g}; beyond {SIGMA_LIMIT:g} the float range ends)")
         if array:
-            return checks.real_array(sigma, "sigma", lo, lo_open=True, hint=hint)
-        return checks.real(sigma, "sigma", lo, lo_open=True, hint=hint)
+            return checks.real_array(sigma, "sigma", lo, SIGMA_LIMIT, lo_open=True, hint=hint)
+        return checks.real(sigma, "sigma", lo, SIGMA_LIMIT, lo_open=True, hint=hint)
+
+    def _amplitude(self, a, lo_open=False, scalar=False):
+        """Validated amplitude(s) a of the resonant component, 0 ≤ a ≤ A_LIMIT."""
+        hint = " (the slow flow's products leave the float range beyond)"
+        if scalar:
+            return checks.real(a, "a", 0.0, A_LIMIT, lo_open=lo_open, hint=hint)
+        return checks.real_array(a, "a", 0.0, A_LIMIT, lo_open=lo_open, hint=hint)
+
+    def _states(self, a, sigma, lo_open=False):
+        """Validated amplitude(s) a and detuning(s) σ of steady states, broadcast to one shape."""
+        a, sigma = checks.broadcast(a=self._amplitude(a, lo_open=lo_open), sigma=self._sigma(sigma, array=True))
+        return a, sigma
 
     def nonlinear_shift(self, a):
         """The relative nonlinear frequency shift k a²/ω_e² at amplitude(s) ``a``: the number the
         first-order expansion assumes small (a ValidityWarning above ``validity.LIMIT``)."""
-        return nonlinear_shift(self.k, self.omega, checks.real_array(a, "a", 0.0))
+        return nonlinear_shift(self.k, self.omega, self._amplitude(a))
 
     def eigenvalues(self, a, sigma):
         """Eigenvalues of :meth:`jacobian`; all real parts < 0 means stable."""

@@ -80,8 +80,7 @@ def free_decay(model: Model, a0: float = 1.0, mode: int = 1, convention=None) ->
         If u ≥ u_cr1, the mode or convention is invalid, or a0 is negative or not finite.
     """
     conv = resolve(convention)
-    if not isinstance(model, Model):
-        raise ValueError(f"model must be a fracpipe.Model, got {type(model).__name__}")
+    checks.instance(model, "model", Model, "a fracpipe.Model")
     mode = model.require_mode(mode)
     model.require_subcritical()
     a0 = checks.real(a0, "a0", 0.0)

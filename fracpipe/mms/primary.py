@@ -97,18 +97,26 @@ class PrimaryResonance(ResonanceAnalysis):
 
     def stable(self, a, sigma, F=1.0):
         """Stability of steady states (a, σ) (the determinant criterion of the slow-flow Jacobian)."""
-        return self._flow(self._force(F)).stable(checks.real_array(a, "a", 0.0), self._sigma(sigma, array=True))
+        return self._flow(self._force(F)).stable(*self._states(a, sigma))
 
     def jacobian(self, a, sigma):
         """Jacobian of the slow flow (a, γ) at a steady state (a, σ), shape (..., 2, 2)."""
-        return self._flow(0.0).jacobian(checks.real_array(a, "a", 0.0), self._sigma(sigma, array=True))
+        return self._flow(0.0).jacobian(*self._states(a, sigma))
 
     def force_of(self, a, sigma):
         """F̄ that makes amplitude ``a`` a steady state at detuning σ (Eq. (46))."""
-        a = checks.real_array(a, "a", 0.0, nonempty=False)
+        if np.size(a) == 0:
+            a = checks.real_array(a, "a", 0.0, nonempty=False)
+            sigma = self._sigma(sigma, array=True)
+        else:
+            a, sigma = self._states(a, sigma)
         x = a * a
-        P = self.omega * self._sigma(sigma, array=True) - self.kappa - self.k * x
-        return np.sqrt(x * (P**2 + self.mu**2)) / abs(self.f_unit)
+        P = self.omega * sigma - self.kappa - self.k * x
+        F = np.sqrt(x * (P**2 + self.mu**2)) / abs(self.f_unit)
+        if not np.all(np.isfinite(F)):
+            raise ValueError(f"a={checks.show(a)} and sigma={checks.show(sigma)}: the force of Eq. (46) "
+                             f"leaves the float range")
+        return F
 
     # ------------------------------------------------------------------ curves and special points
     def peak(self, F):
@@ -120,7 +128,7 @@ class PrimaryResonance(ResonanceAnalysis):
 
     def backbone(self, a):
         """Backbone σ(a) = (κ + k a²)/ω_e: the free-oscillation frequency minus ω_n."""
-        a = checks.real_array(a, "a", 0.0, 1e100, hint=" (k a^2 leaves the float range beyond)")
+        a = self._amplitude(a)
         return (self.kappa + self.k * a * a) / self.omega
 
     def frequency_folds(self, F):
@@ -193,7 +201,9 @@ class PrimaryResonance(ResonanceAnalysis):
         from .. import methods
         method = methods._resolve(self, method, options)
         sigma = self._sigma(sigma)
-        F_max = checks.real(F_max, "F_max", 0.0, lo_open=True)
+        F_max = self._force(F_max, "F_max")
+        if F_max == 0:
+            raise ValueError("F_max=0 leaves no force range; choose F_max > 0")
         if method != "mms":
             return methods.force_response(self, sigma, F_max, n, method, options)
         n = checks.integer(801 if n is None else n, "n", 3, checks.MAX_POINTS)

@@ -36,7 +36,12 @@ from .conventions import Convention, Hard, resolve
 from .modal import Reduction, hard_operator, secondary_terms
 from .validity import check_hard, check_linear, collected
 
-__all__ = ["SecondaryResonance", "force_from_Lambda", "Lambda_from_force", "excitation"]
+__all__ = ["SecondaryResonance", "force_from_Lambda", "Lambda_from_force", "excitation", "LAMBDA_LIMIT"]
+
+#: The largest hard-excitation amplitude Λ accepted: its drive c_n2Λ³ and the cubic
+#: self-interaction of the Ω response stay in the float range with a wide margin
+LAMBDA_LIMIT = 1e30
+_LAMBDA_HINT = " (the hard excitation's cubic terms leave the float range beyond)"
 
 
 def excitation(Lambda, F):
@@ -48,11 +53,11 @@ def excitation(Lambda, F):
     if Lambda is not None and F is not None:
         raise ValueError("give either Lambda (held fixed along the curve) or F (held fixed), not both")
     if F is not None:
-        return None, checks.real(F, "F")
+        return None, checks.real(F, "F", -checks.FLOAT_LIMIT, checks.FLOAT_LIMIT)
     if Lambda is None:
         Lambda = 1.0
-    return checks.real(Lambda, "Lambda", 0.0, hint=" (give its magnitude; the sign of Eq. (53) does not "
-                                                  "change the amplitudes)"), None
+    return checks.real(Lambda, "Lambda", 0.0, LAMBDA_LIMIT, hint=" (give its magnitude; the sign of Eq. (53) "
+                                                                "does not change the amplitudes)"), None
 
 
 def _scalar_or_array(x, like):
@@ -70,20 +75,24 @@ def force_from_Lambda(model: Model, Lambda, Omega, mode: int = 1, convention=Non
     the gyroscopic coupling, such that |P_n| = Λ.  The harmonic-balance results are signed
     like ω_n² − Ω² (the sign of the undamped particular solution).
     """
+    checks.instance(model, "model", Model, "a fracpipe.Model")
     conv = resolve(convention)
     mode = model.require_excited(mode)
-    Lambda = checks.real_array(Lambda, "Lambda", 0.0)
-    Omega = checks.real_array(Omega, "Omega", 0.0, lo_open=True)
+    Lambda = checks.real_array(Lambda, "Lambda", 0.0, LAMBDA_LIMIT, hint=_LAMBDA_HINT)
+    Omega = checks.real_array(Omega, "Omega", 0.0, checks.FLOAT_LIMIT, lo_open=True)
+    checks.broadcast(Lambda=Lambda, Omega=Omega)
     h = conv.hard(model, mode, Omega, Lambda=Lambda)
     return _scalar_or_array(h.F, np.broadcast(Lambda, Omega))
 
 
 def Lambda_from_force(model: Model, F, Omega, mode: int = 1, convention=None):
     """Inverse of :func:`force_from_Lambda`: Λ_n = |P_n| (signed for ``"paper"``, as Eq. (53))."""
+    checks.instance(model, "model", Model, "a fracpipe.Model")
     conv = resolve(convention)
     mode = model.require_excited(mode)
-    F = checks.real_array(F, "F")
-    Omega = checks.real_array(Omega, "Omega", 0.0, lo_open=True)
+    F = checks.real_array(F, "F", -checks.FLOAT_LIMIT, checks.FLOAT_LIMIT)
+    Omega = checks.real_array(Omega, "Omega", 0.0, checks.FLOAT_LIMIT, lo_open=True)
+    checks.broadcast(F=F, Omega=Omega)
     h = conv.hard(model, mode, Omega, F=F)
     return _scalar_or_array(h.Lambda, np.broadcast(F, Omega))
 
@@ -175,7 +184,7 @@ class SecondaryResonance(ResonanceAnalysis):
 
     def stable(self, a, sigma):
         """Stability of steady states (a, σ)."""
-        return self.flow.stable(checks.real_array(a, "a", 0.0), self._sigma(sigma, array=True))
+        return self.flow.stable(*self._states(a, sigma))
 
     def _versus(self, sigma, name, x, **excitation):
         """Steady states at the detunings σ with the excitation given per point, over ``x``."""
@@ -211,10 +220,14 @@ class SecondaryResonance(ResonanceAnalysis):
         from .. import methods
         method = methods._resolve(self, method, options, fixed_force=False)
         sigma = self._sigma(sigma)
-        F_max = checks.real(F_max, "F_max", 0.0, lo_open=True)
+        F_max = checks.real(F_max, "F_max", 0.0, checks.FLOAT_LIMIT, lo_open=True)
         if method != "mms":
             return methods.force_response(self, sigma, F_max, n, method, options)
         n = checks.integer(801 if n is None else n, "n", 3, checks.MAX_POINTS)
+        try:
+            self._hard(np.array([sigma]), F=np.array([F_max]))
+        except ValueError as e:
+            raise ValueError(f"F_max={checks.show(F_max)}: {e}") from None
         F = np.linspace(0.0, F_max, n)
         b = self.response_vs_force(F, sigma)
         skip = 1 if self.resonance.name == "subharmonic" else 0      # the trivial state
@@ -232,7 +245,22 @@ class SecondaryResonance(ResonanceAnalysis):
         return trace_grid(F, b.a[:, skip:], b.stable[:, skip:], fold, "F")
 
     def hard(self, sigma, *, Lambda=None, F=None) -> Hard:
-        """The hard-excitation response at Ω(σ), for this object's excitation unless one is given."""
+        """The hard-excitation response at Ω(σ) (σ a number or an array), for this object's
+        excitation unless one is given (Λ or F̄, a number or an array like σ)."""
+        sigma = np.atleast_1d(self._sigma(sigma, array=True))
+        if Lambda is not None and F is not None:
+            raise ValueError("give either Lambda or F, not both")
+        if Lambda is not None:
+            Lambda = checks.real_array(Lambda, "Lambda", 0.0, LAMBDA_LIMIT, hint=_LAMBDA_HINT)
+            if np.ndim(Lambda):
+                sigma, Lambda = checks.broadcast(sigma=sigma, Lambda=Lambda)
+        if F is not None:
+            F = checks.real_array(F, "F", -checks.FLOAT_LIMIT, checks.FLOAT_LIMIT)
+            if np.ndim(F):
+                sigma, F = checks.broadcast(sigma=sigma, F=F)
+        return self._hard(sigma, Lambda=Lambda, F=F)
+
+    def _hard(self, sigma, *, Lambda=None, F=None) -> Hard:
         if Lambda is None and F is None:
             Lambda, F = self.Lambda, self.F
         sigma = np.asarray(sigma, float)
@@ -251,17 +279,17 @@ class SecondaryResonance(ResonanceAnalysis):
     def force(self, sigma):
         """F̄ that produces this excitation at detuning σ (``F`` itself when it is held fixed)."""
         sigma = self._sigma(sigma, array=True)
-        return _scalar_or_array(self.hard(sigma).F, sigma)
+        return _scalar_or_array(self._hard(sigma).F, sigma)
 
     def Lambda_at(self, sigma):
         """Λ_n = |P_n| at detuning σ (``Lambda`` itself when it is held fixed)."""
         sigma = self._sigma(sigma, array=True)
-        return _scalar_or_array(self.hard(sigma).Lambda, sigma)
+        return _scalar_or_array(self._hard(sigma).Lambda, sigma)
 
     def _terms(self, sigma, **excitation):
         """(D, s, u) at each σ: D = d + x, and the two drives (:func:`~fracpipe.mms.modal.secondary_terms`)."""
         sigma = np.asarray(sigma, float)
-        h = self.hard(sigma.ravel(), **excitation)
+        h = self._hard(sigma.ravel(), **excitation)
         x, s, u = secondary_terms(self.reduction, np.asarray(self.model.cubic), h.P)
         shape = np.broadcast(sigma, *(np.asarray(v) for v in excitation.values() if v is not None)).shape
         return tuple(np.reshape(v, shape) for v in (self.reduction.d + x, s, u))
@@ -272,8 +300,7 @@ class SecondaryResonance(ResonanceAnalysis):
     def hard_nonlinearity(self, sigma, **excitation):
         """‖P − P_lin‖/‖P‖ at each σ: how far the cubic term moves the hard response from the linear
         response to the same force, P_lin = c Q_Ω⁻¹ f_0 (≈ 3c_n2Λ²/|ω_n² − Ω²| on one mode)."""
-        sigma = np.atleast_1d(np.asarray(sigma, float))
-        h = self.hard(sigma.ravel(), **excitation)
+        h = self.hard(sigma, **excitation)
         if self.convention.printed_link:
             return np.zeros(h.P.shape[0])
         Q = hard_operator(self.model, h.Omega)
@@ -297,14 +324,14 @@ class SecondaryResonance(ResonanceAnalysis):
     # ------------------------------------------------------------------ sweeps
     def response_vs_Lambda(self, Lambdas, sigma) -> Branches:
         """Steady amplitudes at fixed σ versus Λ_n (Figs. 13, 18, 21, 26)."""
-        Lambdas = checks.real_array(Lambdas, "Lambda", 0.0, ndim=1)
+        Lambdas = checks.real_array(Lambdas, "Lambdas", 0.0, LAMBDA_LIMIT, ndim=1, hint=_LAMBDA_HINT)
         sigma = self._sigma(sigma)
         with collected(f"{self.where} versus Lambda"):
             return self._versus(np.full_like(Lambdas, sigma), "Lambda", Lambdas, Lambda=Lambdas)
 
     def response_vs_force(self, forces, sigma) -> Branches:
         """Steady amplitudes at fixed σ versus the force amplitude F̄."""
-        forces = checks.real_array(forces, "F", 0.0, ndim=1)
+        forces = checks.real_array(forces, "forces", 0.0, checks.FLOAT_LIMIT, ndim=1)
         sigma = self._sigma(sigma)
         with collected(f"{self.where} versus F"):
             return self._versus(np.full_like(forces, sigma), "F", forces, F=forces)

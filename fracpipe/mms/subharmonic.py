@@ -24,7 +24,7 @@ from .. import checks
 from ..model.galerkin import Model
 from ..resonances import RESONANCES
 from .modal import secondary_terms
-from .secondary import SecondaryResonance
+from .secondary import LAMBDA_LIMIT, SecondaryResonance
 from .slowflow import SubharmonicFlow, subharmonic_bound
 
 __all__ = ["SubharmonicResonance", "subharmonic"]
@@ -55,11 +55,11 @@ class SubharmonicResonance(SecondaryResonance):
 
     def phase(self, a, sigma):
         """Steady γ of a nontrivial state (g a sin γ = −μ, g a cos γ = ωσ/3 − κ − ka²)."""
-        return self.flow.phase(checks.real_array(a, "a", 0.0, lo_open=True), self._sigma(sigma, array=True))
+        return self.flow.phase(*self._states(a, sigma, lo_open=True))
 
     def jacobian(self, a, sigma):
         """Jacobian of the slow flow (a, γ) at a steady state; Cartesian linearisation at a = 0."""
-        return self.flow.jacobian(checks.real(a, "a", 0.0), self._sigma(sigma))
+        return self.flow.jacobian(self._amplitude(a, scalar=True), self._sigma(sigma))
 
     # ------------------------------------------------------------------ existence
     def existence_sigma(self):
@@ -90,7 +90,7 @@ class SubharmonicResonance(SecondaryResonance):
         sigma = self._sigma(sigma)
         if Lambda_max is None:
             Lambda_max = self.omega * np.sqrt(10.0 / max(self.reduction.n, 1e-300)) * np.sqrt(3.0)
-        Lambda_max = checks.real(Lambda_max, "Lambda_max", 0.0, lo_open=True)
+        Lambda_max = checks.real(Lambda_max, "Lambda_max", 0.0, LAMBDA_LIMIT, lo_open=True)
         L = np.concatenate([np.geomspace(1e-6 * Lambda_max, Lambda_max, 1200)])
         e = self._exists(sigma, L)
         e = np.where(np.isfinite(e), e, -np.inf)
@@ -120,9 +120,9 @@ class SubharmonicResonance(SecondaryResonance):
         secular condition.
         """
         sigma = self._sigma(sigma)
-        a = checks.real(a, "a", 0.0, lo_open=True, hint=" (a = 0 is the trivial state: give a nontrivial amplitude)")
+        a = self._amplitude(a, lo_open=True, scalar=True)
         red = self.reduction
-        h = self.hard(np.array([sigma]))
+        h = self._hard(np.array([sigma]))
         P = h.P[0] * (h.F[0] / h.c[0])     # the response to the real force F̄ cos Ωτ that a simulation applies
         x, _, u = secondary_terms(red, np.asarray(self.model.cubic), P[None])
         D = red.d + x[0]

@@ -49,7 +49,7 @@ class SuperharmonicResonance(SecondaryResonance):
     # ------------------------------------------------------------------ steady states
     def jacobian(self, a, sigma):
         """Slow-flow Jacobian at a steady state (same form as the primary resonance)."""
-        return self.flow.jacobian(checks.real_array(a, "a", 0.0), self._sigma(sigma, array=True))
+        return self.flow.jacobian(*self._states(a, sigma))
 
     def frequency_folds(self):
         """Fold points (σ, a) of the σ-response."""
@@ -61,7 +61,7 @@ class SuperharmonicResonance(SecondaryResonance):
 
     def backbone(self, a):
         """Backbone σ(a) = (κ + k a²)/ω_e: the free-oscillation frequency minus ω_n."""
-        return self.flow.backbone(a)
+        return self.flow.backbone(self._amplitude(a))
 
 
 def superharmonic(model: Model, mode: int = 1, *, Lambda=None, F=None, convention=None) -> SuperharmonicResonance:

@@ -266,8 +266,7 @@ def multiple_scales(resonance: Resonance, n_modes: int = 1, mode: int = 1) -> MM
     MMSResult
     """
     from .. import checks
-    if not isinstance(resonance, Resonance):
-        raise ValueError(f"resonance must be a fracpipe.mms.symbolic.Resonance, got {type(resonance).__name__}")
+    checks.instance(resonance, "resonance", Resonance, "a fracpipe.mms.symbolic.Resonance")
     n_modes = checks.integer(n_modes, "n_modes", 1, 4)
     mode = checks.integer(mode, "mode", 1, n_modes)
     p, q = resonance.p, resonance.q

@@ -205,7 +205,22 @@ class Model:
         of shape (...,); on the positive imaginary axis s = iω it is :math:`C_3\omega^\alpha
         e^{i\alpha\pi/2}`, Eq. (29); elsewhere the principal branch (cut on the negative real axis).
         """
-        s = np.asarray(s, complex)
+        return self._fractional(_complex(s))
+
+    def dynamic_stiffness(self, s, derivative=False):
+        r"""The dynamic stiffness :math:`Q(s) = s^2I + sG + C_1 + C_3s^\alpha` of the linearised
+        Galerkin ODE (Eqs. (15)–(22); ψ = v e^{sτ} solves it where Q(s)v = 0), vectorised over
+        ``s`` (finite, |s| ≤ 1e100): shape (..., N, N).  The linear analysis, the modal
+        reduction, the harmonic balance (Q(ikω) on harmonic k) and Hill's method all take it from
+        here.
+
+        With ``derivative=True`` also returns :math:`Q'(s) = 2sI + G + \alpha C_3 s^{\alpha-1}`.
+        """
+        if not isinstance(derivative, (bool, np.bool_)):
+            raise ValueError(f"derivative={checks.show(derivative)} must be True or False")
+        return self._dynamic(_complex(s), derivative)
+
+    def _fractional(self, s):
         a = self.params.alpha
         with np.errstate(divide="ignore", invalid="ignore"):
             sa = s**a
@@ -214,18 +229,11 @@ class Model:
                 sa = np.where(on_axis, np.abs(s) ** a * np.exp(0.5j * np.pi * a), sa)
         return sa[..., None, None] * self._matrices[2]
 
-    def dynamic_stiffness(self, s, derivative=False):
-        r"""The dynamic stiffness :math:`Q(s) = s^2I + sG + C_1 + C_3s^\alpha` of the linearised
-        Galerkin ODE (Eqs. (15)–(22); ψ = v e^{sτ} solves it where Q(s)v = 0), vectorised over
-        ``s``: shape (..., N, N).  The linear analysis, the modal reduction, the harmonic balance
-        (Q(ikω) on harmonic k) and Hill's method all take it from here.
-
-        With ``derivative=True`` also returns :math:`Q'(s) = 2sI + G + \alpha C_3 s^{\alpha-1}`.
-        """
-        s = np.asarray(s, complex)
+    def _dynamic(self, s, derivative=False):
+        """:meth:`dynamic_stiffness` for a complex array ``s`` the caller has checked."""
         I, C1, _ = self._matrices
         ss = s[..., None, None]
-        frac = self.fractional_stiffness(s)
+        frac = self._fractional(s)
         Q = ss * ss * I + ss * self.gyro + C1 + frac
         if not derivative:
             return Q
@@ -240,3 +248,14 @@ class Model:
         if psi.shape[-1:] != (self.n_modes,):
             raise ValueError(f"psi must have shape (..., {self.n_modes}) for this model, got {psi.shape}")
         return psi * ((psi**2) @ self.cubic.T)
+
+
+def _complex(s):
+    """``s`` as a complex array if every member is a finite number of magnitude at most 1e100."""
+    arr = np.asarray(s) if not isinstance(s, (str, bytes)) and s is not None else np.asarray(object())
+    if arr.dtype.kind not in "iufc":
+        raise ValueError(f"s={checks.show(s)} must be a complex number or an array of them")
+    arr = arr.astype(complex)
+    if not np.all(np.isfinite(arr)) or (arr.size and np.max(np.abs(arr)) > checks.FLOAT_LIMIT):
+        raise ValueError(f"s={checks.show(s)} must be finite, of magnitude at most {checks.FLOAT_LIMIT:g}")
+    return arr

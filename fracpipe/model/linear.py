@@ -26,8 +26,7 @@ __all__ = ["eigenvalues", "LinearSweep", "sweep_velocity", "Threshold", "instabi
 
 
 def _model(model):
-    if not isinstance(model, Model):
-        raise ValueError(f"model must be a fracpipe.Model, got {type(model).__name__}")
+    checks.instance(model, "model", Model, "a fracpipe.Model")
     return model
 
 

@@ -28,7 +28,7 @@ __all__ = ["Params", "critical_velocity", "RANGES"]
 
 #: The largest stiffness-like parameter accepted (γ, χ, η̄, u): the coefficients of Eq. (17)–(21)
 #: grow like (nπ)⁴ times them, and stay finite for every Galerkin truncation allowed (64 modes).
-FLOAT_LIMIT = 1e100
+FLOAT_LIMIT = checks.FLOAT_LIMIT
 
 #: Valid range of every field: (lo, hi, lo_open, hi_open).  ε is a bookkeeping small parameter
 #: (at most 1); the upper ends of the others are where the float range ends (FLOAT_LIMIT).
@@ -58,8 +58,8 @@ def critical_velocity(n, gamma=1.0):
     gamma : float
         Dimensionless flexural rigidity γ > 0.
     """
-    n = checks.real_array(n, "n", 1.0)
-    gamma = checks.real(gamma, "gamma", 0.0, lo_open=True)
+    n = checks.real_array(n, "n", 1.0, 1e6, hint=" (mode numbers up to a million)")
+    gamma = checks.real(gamma, "gamma", 0.0, FLOAT_LIMIT, lo_open=True)
     out = np.sqrt(1.0 + gamma * (n * np.pi) ** 2)
     return out if out.ndim else float(out)
 

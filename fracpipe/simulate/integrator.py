@@ -100,8 +100,8 @@ METHODS = {
 MAX_OMEGA_H = 1.0
 
 
-def _batch(value, name, B=None):
-    arr = checks.real_array(value, name)
+def _batch(value, name, lo=None, hi=None):
+    arr = checks.real_array(value, name, lo, hi)
     if arr.ndim > 1:
         raise ValueError(f"{name} must be a number or a 1-D array (one value per batch member), got shape {arr.shape}")
     return np.atleast_1d(arr)
@@ -118,6 +118,7 @@ def _state(value, name, B, N):
 
 def omega_max(model: Model) -> float:
     """The largest linear frequency of the model (modulus of its undamped eigenvalues)."""
+    checks.instance(model, "model", Model, "a fracpipe.Model")
     N = model.n_modes
     A = np.zeros((2 * N, 2 * N))
     A[:N, N:] = np.eye(N)
@@ -140,8 +141,7 @@ def check_run(model: Model, t_end, dt, *, method="cq", max_steps=None, max_memor
     ValueError
         As :func:`integrate` would, before any computation.
     """
-    if not isinstance(model, Model):
-        raise ValueError(f"model must be a fracpipe.Model, got {type(model).__name__}")
+    checks.instance(model, "model", Model, "a fracpipe.Model")
     checks.choice(method, "method", tuple(METHODS))
     default_max = METHODS[method].max_steps
     t_end = checks.real(t_end, "t_end", 0.0, lo_open=True)
@@ -154,6 +154,7 @@ def check_run(model: Model, t_end, dt, *, method="cq", max_steps=None, max_memor
                          f"{w_max * h:.3g} > {MAX_OMEGA_H:g} (omega_max = {w_max:.4g}, the fastest mode); "
                          f"use dt <= {MAX_OMEGA_H / w_max:.4g}")
     max_memory = checks.real(max_memory, "max_memory", 0.0, lo_open=True, hint=" (bytes)")
+    batch = checks.integer(batch, "batch", 1, checks.MAX_POINTS)
     n = int(round(t_end / h))
     limit = default_max if max_steps is None else checks.integer(max_steps, "max_steps", 1)
     checks.limit(n, limit, f"t_end/dt with method={method!r}" + (" (O(N^2) in the steps)" if method == "gl" else ""),
@@ -212,8 +213,8 @@ def integrate(model: Model, t_end, dt, *, method="cq", F=0.0, Omega=0.0, y0=None
         if k not in allowed:
             raise ValueError(f"{k!r} is not an option of method={method!r}"
                              + (f": choose among {', '.join(allowed)}" if allowed else " (it takes none)"))
-    F = _batch(F, "F")
-    Omega = _batch(Omega, "Omega")
+    F = _batch(F, "F", -checks.FLOAT_LIMIT, checks.FLOAT_LIMIT)
+    Omega = _batch(Omega, "Omega", 0.0, checks.FLOAT_LIMIT)
     if np.any(Omega < 0):
         raise ValueError(f"Omega={checks.show(float(Omega[np.argmax(Omega < 0)]))} is outside the valid range [0, inf)")
     try:
@@ -228,7 +229,8 @@ def integrate(model: Model, t_end, dt, *, method="cq", F=0.0, Omega=0.0, y0=None
     Y, V, bad, newton = entry.run(model, n, h, F, Omega, y0, v0, **options)
     if bad >= 0:
         raise IntegrationError(f"the state is not finite at step {bad} (t = {bad * h:.6g}) of {n}: the response "
-                               f"diverged; reduce dt (now {checks.show(h)}) or the load")
+                               f"diverged; reduce dt (now {checks.show(h)}) or F (now up to "
+                               f"{checks.show(float(np.max(np.abs(F))))})")
     t = h * np.arange(n + 1)
     A = np.max(np.abs(Y), axis=(0, 1))                      # largest |ψ_m| reached
     w_tan = float(np.sqrt(np.max(np.asarray(model.c1) + 3.0 * np.asarray(model.cubic) @ (A * A))))

@@ -75,11 +75,17 @@ def steady_response(model: Model, F, Omega, *, settle_periods=300, measure_perio
     trusted to vanish after a few damping times.
     """
     from . import integrate
+    from .integrator import MAX_OMEGA_H, omega_max
 
-    Omega = checks.real(Omega, "Omega", 0.0, lo_open=True)
+    Omega = checks.real(Omega, "Omega", 0.0, checks.FLOAT_LIMIT, lo_open=True)
     settle_periods = checks.integer(settle_periods, "settle_periods", 0)
     measure_periods = checks.integer(measure_periods, "measure_periods", 1)
     steps_per_period = checks.integer(steps_per_period, "steps_per_period", 4)
+    w_max = omega_max(model)
+    if 2 * np.pi / (Omega * steps_per_period) * w_max > MAX_OMEGA_H:
+        raise ValueError(f"Omega={checks.show(Omega)} with steps_per_period={steps_per_period} gives a step "
+                         f"too long for the fastest mode (omega_max = {w_max:.4g}): use steps_per_period >= "
+                         f"{int(np.ceil(2 * np.pi * w_max / (Omega * MAX_OMEGA_H)))}")
     order = checks.real(order, "order", 0.0, lo_open=True)
     if abs(order * measure_periods - round(order * measure_periods)) > 1e-9:
         raise ValueError(f"order={checks.show(order)} times measure_periods={measure_periods} must be a whole "
@@ -94,8 +100,9 @@ def steady_response(model: Model, F, Omega, *, settle_periods=300, measure_perio
     c_last = harmonic(sol.t[last], sol.y[last], order * Omega)
     c_prev = harmonic(sol.t[prev], sol.y[prev], order * Omega)
     amp = np.abs(c_last)
+    change = np.abs(amp - np.abs(c_prev))
     with np.errstate(divide="ignore", invalid="ignore"):
-        drift = np.abs(amp - np.abs(c_prev)) / amp
+        drift = np.where(change == 0, 0.0, change / amp)          # a response that stays zero is settled
     return SteadyState(amplitude=amp, phase=np.angle(c_last), drift=drift, y=sol.y[-1], v=sol.v,
                        success=sol.success)
 
@@ -118,9 +125,22 @@ def sweep(model: Model, F, Omegas, *, settle_periods=200, measure_periods=10, st
     list of SteadyState
     """
     from ..parallel import check_executor, map_items
-    F = checks.real_array(F, "F")
-    Omegas = checks.real_array(Omegas, "Omegas", 0.0, lo_open=True)
-    F, Omegas = np.broadcast_arrays(np.atleast_1d(F), np.atleast_1d(Omegas))
+    F = checks.real_array(F, "F", -checks.FLOAT_LIMIT, checks.FLOAT_LIMIT)
+    Omegas = checks.real_array(Omegas, "Omegas", 0.0, checks.FLOAT_LIMIT, lo_open=True)
+    try:
+        F, Omegas = np.broadcast_arrays(np.atleast_1d(F), np.atleast_1d(Omegas))
+    except ValueError:
+        raise ValueError(f"F (shape {np.shape(F)}) and Omegas (shape {np.shape(Omegas)}) must have one "
+                         f"length (or one be a single value)") from None
+    if F.ndim != 1:
+        raise ValueError(f"F and Omegas must be numbers or 1-D arrays, got shape {F.shape}")
+    checks.instance(model, "model", Model, "a fracpipe.Model")
+    steps = checks.integer(steps_per_period, "steps_per_period", 4)
+    from .integrator import MAX_OMEGA_H, omega_max
+    w_max = omega_max(model)
+    if 2 * np.pi / (float(Omegas.min()) * steps) * w_max > MAX_OMEGA_H:
+        raise ValueError(f"Omegas down to {checks.show(float(Omegas.min()))} with steps_per_period={steps} give a "
+                         f"step too long for the fastest mode (omega_max = {w_max:.4g})")
     check_executor(executor)
     if not isinstance(chain, bool):
         raise ValueError(f"chain={chain!r} must be True or False")
