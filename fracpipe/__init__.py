@@ -25,7 +25,11 @@ The parts, in the order a computation goes through them
     "simulate")`` and ``.force_response`` on every resonance object, with the same columns.
 :mod:`fracpipe.compare`
     The methods side by side: one method's error along another's curve, states checked by
-    time integration.
+    time integration, the exact subharmonic states at a point of a multiple-scales analysis.
+:mod:`fracpipe.convergence`
+    How many modes? The nonlinear response of the N-mode model by harmonic balance for
+    N = 1 … 8 (:func:`~fracpipe.convergence.modes_table`), one entry confirmed by time
+    integration.
 :mod:`fracpipe.curves`
     What every analysis returns: :class:`Branches` and :class:`ResponseCurve`, with
     stability and a CSV writer.
@@ -61,7 +65,7 @@ __all__ = [
 __version__ = "0.2.0"
 
 _LAZY = ("figures", "hb", "maps", "cli", "mms", "model", "simulate", "curves", "methods", "resonances", "compare",
-         "output")
+         "convergence", "output")
 
 
 def __getattr__(name):  # the heavier parts load on first use (matplotlib for figures)

@@ -30,7 +30,7 @@ import numpy as np
 import pytest
 
 import fracpipe
-from fracpipe import Model, Params, compare, hb, maps, primary, simulate, subharmonic, superharmonic
+from fracpipe import Model, Params, compare, convergence, hb, maps, primary, simulate, subharmonic, superharmonic
 from fracpipe.curves import Branches, ResponseCurve
 from fracpipe.figures import paper_figure
 
@@ -110,6 +110,10 @@ BASE = {
     "SB.force_response": dict(sigma=2.0, F_max=20.0, n=9),
     "PR.response_vs": dict(name="alpha", values=[0.3, 0.4], sigma=0.1, F=10.0),
     "M.replace": dict(alpha=0.4),
+    "fracpipe.convergence.modes_table": dict(params=Params(), n_modes=(1,), primary=(10.0, (-0.05, 0.05))),
+    "fracpipe.convergence.confirm_by_simulation": dict(params=Params(), n_modes=1, F=10.0, sigma=0.0,
+                                                       settle_periods=1, measure_periods=1,
+                                                       steps_per_period=64),
     "CURVE.converted": dict(xmap=lambda x: 2 * x, a_scale=2.0, name="z", a_name="b"),
     "BRANCHES.converted": dict(xmap=lambda x: 2 * x, a_scale=2.0, name="z", a_name="b"),
     "fracpipe.Branches": dict(x=[0.0, 1.0], a=[[1.0], [2.0]], stable=[[True], [False]]),
@@ -129,7 +133,7 @@ SKIP = {("fracpipe.maps.stable_count", "progress")}
 def _targets():
     """(label, callable) of every public function and method."""
     out = []
-    for mod in (fracpipe, hb, maps, simulate, compare):
+    for mod in (fracpipe, hb, maps, simulate, compare, convergence):
         for n in getattr(mod, "__all__", []):
             f = getattr(mod, n, None)
             if inspect.isfunction(f) or n in ("Params", "PhysicalPipe", "Model", "Branches", "ResponseCurve"):

@@ -200,9 +200,10 @@ def _land(a: PeriodicState, b: PeriodicState, value, param="Omega"):
         return None
     st = PeriodicState(a.model, float(F), float(Omega), a.period, x, Ha, float(rr))
     near = a if frac <= 0.5 else b
-    warm = near.__dict__.get("floquet") if near.n_harmonics == Ha else None
-    st.__dict__["floquet"] = floquet(st, warm)
-    return st
+    if "floquet" in near.__dict__:         # the branch has its verdicts: this state gets its own now
+        warm = near.__dict__["floquet"] if near.n_harmonics == Ha else None
+        st.__dict__["floquet"] = floquet(st, warm)
+    return st                              # (otherwise when it is first asked for, like its neighbours)
 
 
 def states_at(branch, value):

@@ -140,7 +140,8 @@ def start_state(model: Model, F, Omega, *, period=1, guess=None, mode=1, harmoni
             raise
         weak = solve(model, 1e-3 * F, Omega, period=period)
         try:
-            br = continue_curve(weak, "F", F, bounds=(0.0, F) if F > 0 else (F, 0.0), max_points=4000)
+            br = continue_curve(weak, "F", F, bounds=(0.0, F) if F > 0 else (F, 0.0), max_points=4000,
+                                stability=False)        # only its end is used: no verdicts on the way
         except ValueError:
             raise first from None
         last = br.states[-1]

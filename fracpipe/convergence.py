@@ -1,0 +1,155 @@
+"""How many modes? The Galerkin convergence of the nonlinear response, by harmonic balance.
+
+The paper keeps two modes (Eq. (14)).  :func:`modes_table` follows the exact periodic response
+of the N-mode model (:mod:`fracpipe.hb`, every branch in the window) for N = 1, 2, …, and
+reports what the figures show: the primary resonance's peak and folds, the superharmonic peak
+and the 1:3 subharmonic's existence bound (the fold where its branches are born), with the
+second mode's share of the primary peak's response.  :func:`confirm_by_simulation` checks one
+entry by time integration of the same N-mode model, started on the exact state.
+
+One mode misses the gyroscopic coupling entirely (G is skew-symmetric: its diagonal is zero), so
+its frequencies are those of the pipe without Coriolis forces; from two modes on, the coupling
+is in, and what is left converges with the higher modes' small share.  Near the divergence
+velocity ω_1 → 0 and the coupling carries more of the response into mode 2.
+"""
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import checks
+from .model.galerkin import Model
+from .mms.validity import ValidityWarning
+from .model.params import Params
+from .resonances import RESONANCES
+
+__all__ = ["ModesRow", "modes_table", "confirm_by_simulation"]
+
+
+@dataclass(frozen=True)
+class ModesRow:
+    """One line of :func:`modes_table` (NaN where a resonance was not asked for or not found).
+
+    Attributes
+    ----------
+    n_modes : int
+    peak_sigma, peak_a : float
+        The largest Ω-amplitude of ψ_1 on the primary curve and its detuning σ = Ω − ω_1.
+    folds : tuple of float
+        The detunings of the primary curve's folds, ascending.
+    share : float
+        |ψ_2|/|ψ_1| of the Ω harmonic at the primary peak (0 for one mode).
+    super_sigma, super_a : float
+        The superharmonic peak: the 3Ω-amplitude of ψ_1 and σ = 3Ω − ω_1.
+    sub_bound : float
+        The 1:3 subharmonic's existence bound: the smallest σ = Ω − 3ω_1 of its branch.
+    """
+
+    n_modes: int
+    peak_sigma: float = float("nan")
+    peak_a: float = float("nan")
+    folds: tuple = ()
+    share: float = float("nan")
+    super_sigma: float = float("nan")
+    super_a: float = float("nan")
+    sub_bound: float = float("nan")
+
+
+def _case(case, name):
+    if case is None:
+        return None
+    if not isinstance(case, (tuple, list)) or len(case) != 2:
+        raise ValueError(f"{name} must be (F, (sigma_lo, sigma_hi)) or None, got {checks.show(case)}")
+    F = checks.real(case[0], f"{name} force", -checks.FLOAT_LIMIT, checks.FLOAT_LIMIT)
+    lo, hi = checks.real_array(case[1], f"{name} sigma range", shape=(2,))
+    if not hi > lo:
+        raise ValueError(f"{name} sigma range ({lo:g}, {hi:g}) must be increasing")
+    return F, (float(lo), float(hi))
+
+
+def _branch(model, kind, case):
+    from .hb import frequency_branch
+    F, window = case
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ValidityWarning)    # the MMS only seeds the exact branch
+        return frequency_branch(model, F, window, kind=kind, stability=False)
+
+
+def modes_table(params, n_modes=(1, 2, 3, 4, 6, 8), *, primary=None, superharmonic=None, subharmonic=None) -> list:
+    """The nonlinear response of the N-mode model for each N in ``n_modes`` (module text).
+
+    Parameters
+    ----------
+    params : Params
+    n_modes : sequence of int
+        Truncations, each 1 … 16.
+    primary, superharmonic, subharmonic : (F, (sigma_lo, sigma_hi)), optional
+        The force held fixed and the window of each resonance asked for (at least one).
+
+    Returns
+    -------
+    list of ModesRow
+    """
+    checks.instance(params, "params", Params, "a fracpipe.Params")
+    ns = [checks.integer(n, "n_modes", 1, 16) for n in np.atleast_1d(np.asarray(n_modes, dtype=object))]
+    cases = {"primary": _case(primary, "primary"), "superharmonic": _case(superharmonic, "superharmonic"),
+             "subharmonic": _case(subharmonic, "subharmonic")}
+    if all(c is None for c in cases.values()):
+        raise ValueError("give at least one of primary, superharmonic, subharmonic: (F, (sigma_lo, sigma_hi))")
+    rows = []
+    for n in ns:
+        model = Model(params, n_modes=n)
+        w = float(model.omega[0])
+        extra = {}
+        if cases["primary"] is not None:
+            br = _branch(model, "primary", cases["primary"])
+            a = np.array([s.amplitude(1, 1) for s in br.states])
+            i = int(np.argmax(a))
+            extra.update(peak_sigma=float(br.values[i]) - w, peak_a=float(a[i]),
+                         folds=tuple(sorted(float(s.Omega) - w for s in br.folds)),
+                         share=float(br.states[i].amplitude(2, 1) / a[i]) if n > 1 else 0.0)
+        if cases["superharmonic"] is not None:
+            r = RESONANCES["superharmonic"]
+            bs = _branch(model, "superharmonic", cases["superharmonic"])
+            a3 = np.array([s.amplitude(1, r.harmonic) for s in bs.states])
+            j = int(np.argmax(a3))
+            extra.update(super_sigma=float(r.sigma(bs.values[j], w)), super_a=float(a3[j]))
+        if cases["subharmonic"] is not None:
+            r = RESONANCES["subharmonic"]
+            bb = _branch(model, "subharmonic", cases["subharmonic"])
+            if bb is not None and bb.states:
+                extra.update(sub_bound=float(np.min(r.sigma(bb.values, w))))
+        rows.append(ModesRow(n, **extra))
+    return rows
+
+
+def confirm_by_simulation(params, n_modes, F, sigma, *, settle_periods=100, measure_periods=5,
+                          steps_per_period=512):
+    """Time integration of the N-mode model started on the stable upper primary state at σ.
+
+    Returns
+    -------
+    (float, float)
+        The Ω-amplitude of ψ_1 by harmonic balance and by time integration (the steps per
+        period raised where the fastest mode needs it).
+    """
+    from .hb import states_at
+    from .simulate import omega_max, steady_response
+    checks.instance(params, "params", Params, "a fracpipe.Params")
+    model = Model(params, n_modes=checks.integer(n_modes, "n_modes", 1, 16))
+    F = checks.real(F, "F", -checks.FLOAT_LIMIT, checks.FLOAT_LIMIT)
+    sigma = checks.real(sigma, "sigma", -1e6, 1e6)
+    W = float(model.omega[0]) + sigma
+    br = _branch(model, "primary", (F, (sigma - 0.05, sigma + 0.05)))
+    states = states_at(br, W) if br is not None else ()
+    if not states:
+        raise ValueError(f"no harmonic-balance state at sigma={checks.show(sigma)}")
+    top = max(states, key=lambda s: s.amplitude(1, 1))
+    y0, v0 = top.initial_state()
+    steps = max(checks.integer(steps_per_period, "steps_per_period", 4),
+                int(np.ceil(2 * np.pi * omega_max(model) / W * 1.05)))
+    run = steady_response(model, F, W, settle_periods=settle_periods, measure_periods=measure_periods,
+                          steps_per_period=steps, y0=y0, v0=v0)
+    return float(top.amplitude(1, 1)), float(run.amplitude[0, 0])
