@@ -30,7 +30,7 @@ __all__ = ["ModesRow", "modes_table", "confirm_by_simulation"]
 
 @dataclass(frozen=True)
 class ModesRow:
-    """One line of :func:`modes_table` (NaN where a resonance was not asked for or not found).
+    """One line of :func:`modes_table` (None where a resonance was not asked for or not found).
 
     Attributes
     ----------
@@ -40,7 +40,7 @@ class ModesRow:
     folds : tuple of float
         The detunings of the primary curve's folds, ascending.
     share : float
-        |ψ_2|/|ψ_1| of the Ω harmonic at the primary peak (0 for one mode).
+        The ratio of the Ω amplitudes of ψ_2 and ψ_1 at the primary peak (0 for one mode).
     super_sigma, super_a : float
         The superharmonic peak: the 3Ω-amplitude of ψ_1 and σ = 3Ω − ω_1.
     sub_bound : float
@@ -48,13 +48,13 @@ class ModesRow:
     """
 
     n_modes: int
-    peak_sigma: float = float("nan")
-    peak_a: float = float("nan")
+    peak_sigma: float | None = None
+    peak_a: float | None = None
     folds: tuple = ()
-    share: float = float("nan")
-    super_sigma: float = float("nan")
-    super_a: float = float("nan")
-    sub_bound: float = float("nan")
+    share: float | None = None
+    super_sigma: float | None = None
+    super_a: float | None = None
+    sub_bound: float | None = None
 
 
 def _case(case, name):

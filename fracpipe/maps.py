@@ -385,7 +385,7 @@ def _hb_row(row):
             # the window on top comes back inside it
             hi = row.x.max() + pad
             try:
-                folds = _analysis(row, model, F, Lambda).frequency_folds(*(() if row.kind != "primary" else (F,)))[0]
+                folds = _analysis(row, model, F, Lambda).frequency_folds(F)[0]
                 if len(folds):
                     hi = max(hi, float(np.max(folds)) + 0.3 * abs(float(np.max(folds)) - row.x.min()) + pad)
             except ValueError:

@@ -183,3 +183,20 @@ def test_mms_force_response_of_the_secondaries_is_traced_through_its_folds():
     assert c.x[0] == c.x[-1] == c.folds_x[0]                  # a loop from its birth
     assert c.stable.any() and not c.stable.all()
     assert c.to_csv(None).splitlines()[0] == "F,a,stable,point"
+
+
+def test_frequency_folds_has_one_signature():
+    # frequency_folds(F) on every resonance: the folds with the force F held fixed
+    m = Model(Params(alpha=0.5, u=3.0))
+    sh = superharmonic(m, Lambda=1.0)
+    F = abs(float(sh.force(0.0)))
+    direct = superharmonic(m, F=F).frequency_folds()
+    for a, b in zip(sh.frequency_folds(F), direct):
+        np.testing.assert_array_equal(a, b)
+    Fb = abs(float(subharmonic(m, Lambda=1.0).force(2.0)))
+    sb = subharmonic(m, Lambda=1.0)
+    s, a = sb.frequency_folds(Fb)
+    sb = subharmonic(m, F=Fb)
+    assert s.size == 1 and s[0] == sb.existence_point()[0] and a[0] == sb.existence_point()[1]
+    pr = primary(Model(Params(alpha=0.3)))
+    assert pr.frequency_folds(150.0)[0].size == 2

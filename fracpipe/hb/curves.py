@@ -173,7 +173,7 @@ def _outside_band(model, F, kind, mode, s0, s1, w):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")           # ValidityWarnings: only the folds' places are used
             an = primary(model, mode) if kind == "primary" else superharmonic(model, mode, F=F)
-            folds = an.frequency_folds(F)[0] if kind == "primary" else an.frequency_folds()[0]
+            folds = an.frequency_folds(F)[0]
             a_top = float(np.max(an.amplitudes(float(np.max(folds)), F) if kind == "primary"
                                  else an.amplitudes(float(np.max(folds))))) if len(folds) else 0.0
     except ValueError:

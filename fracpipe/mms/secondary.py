@@ -186,6 +186,17 @@ class SecondaryResonance(ResonanceAnalysis):
         """Stability of steady states (a, σ)."""
         return self.flow.stable(*self._states(a, sigma))
 
+    def frequency_folds(self, F=None):
+        """Fold points (σ, a) of the σ-response, sorted by σ (empty if it does not fold): of this
+        excitation, or with the force ``F`` held fixed (the primary's signature); for the
+        subharmonic, the existence bound, where its two branches are born."""
+        if F is None:
+            return self._folds()
+        F = checks.real(F, "F", -checks.FLOAT_LIMIT, checks.FLOAT_LIMIT)
+        if F == self.F:
+            return self._folds()
+        return type(self).build(self.model, self.mode, self.convention, None, F, check=False)._folds()
+
     def _versus(self, sigma, name, x, **excitation):
         """Steady states at the detunings σ with the excitation given per point, over ``x``."""
         check_hard(self.hard_nonlinearity(sigma, **excitation), self.where)

@@ -70,6 +70,10 @@ class SubharmonicResonance(SecondaryResonance):
         """(σ_min, a) where the two nontrivial branches are born (the fold of the curve)."""
         return self.flow.existence_point()
 
+    def _folds(self):
+        s, a = self.existence_point()
+        return (np.array([s]), np.array([a])) if np.isfinite(s) else (np.zeros(0), np.zeros(0))
+
     def _exists(self, sigma, Lambda):
         """s − s* at fixed σ for an array of Λ (≥ 0 where the nontrivial response exists)."""
         kappa, mu, g = self._coefficients(np.full_like(Lambda, sigma), Lambda=Lambda)

@@ -46,14 +46,13 @@ class SuperharmonicResonance(SecondaryResonance):
     def _drive(self, s, u):
         return np.abs(s)
 
+    def _folds(self):
+        return self.flow.frequency_folds()
+
     # ------------------------------------------------------------------ steady states
     def jacobian(self, a, sigma):
         """Slow-flow Jacobian at a steady state (same form as the primary resonance)."""
         return self.flow.jacobian(*self._states(a, sigma))
-
-    def frequency_folds(self):
-        """Fold points (σ, a) of the σ-response."""
-        return self.flow.frequency_folds()
 
     def peak(self):
         """(σ, a) of the peak: a = f/μ on the backbone (c_n2Λ³/μ_n on one mode)."""
