@@ -357,9 +357,14 @@ def trace_grid(x, a, stable, fold, name) -> ResponseCurve:
     for t1, t2, i in deaths:
         f = fold(x[i - 1], x[i])
         link[(t1, "end")], link[(t2, "end")] = (t2, "end", f), (t1, "end", f)
-    opened = [(t, e) for t in range(len(tracks)) if tracks[t] for e in ("start", "end") if (t, e) not in link]
-    opened.sort(key=lambda te: (x[tracks[te[0]][0 if te[1] == "start" else -1][0]] if te[1] == "start" else np.inf,
-                                a[tracks[te[0]][0 if te[1] == "start" else -1]]))
+    def order(te):
+        """Open starts by x, then open ends (at the grid's end) by amplitude."""
+        t, end = te
+        i, j = tracks[t][0] if end == "start" else tracks[t][-1]
+        return (x[i] if end == "start" else np.inf, a[i, j])
+
+    opened = sorted(((t, e) for t in range(len(tracks)) if tracks[t] for e in ("start", "end")
+                     if (t, e) not in link), key=order)
     xs, as_, st, breaks, seen, folds = [], [], [], [], set(), []
 
     def at_fold(f):

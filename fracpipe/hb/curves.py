@@ -22,6 +22,7 @@ import numpy as np
 
 from .. import checks
 from ..curves import ResponseCurve
+from ..mms.analysis import SIGMA_LIMIT
 from ..model.galerkin import Model
 from ..resonances import RESONANCES, resonance
 from .continuation import Branch, continue_curve
@@ -31,9 +32,8 @@ __all__ = ["KINDS", "frequency_branch", "force_branch", "curve", "switch_to_subh
            "start_state"]
 
 #: The smallest force amplitude of an exact curve (its amplitudes and their cubes stay normal
-#: floating-point numbers), and the largest detuning (as the multiple scales')
+#: floating-point numbers)
 F_MIN = 1e-100
-SIGMA_LIMIT = 1e50
 
 #: kind -> (period ν, harmonic of Ω/ν that resonates, Ω(σ, ω_n), σ(Ω, ω_n)), read from the
 #: resonance table (:data:`fracpipe.resonances.RESONANCES`)

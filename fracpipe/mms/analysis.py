@@ -69,8 +69,7 @@ class ResonanceAnalysis:
 
     def _states(self, a, sigma, lo_open=False):
         """Validated amplitude(s) a and detuning(s) σ of steady states, broadcast to one shape."""
-        a, sigma = checks.broadcast(a=self._amplitude(a, lo_open=lo_open), sigma=self._sigma(sigma, array=True))
-        return a, sigma
+        return checks.broadcast(a=self._amplitude(a, lo_open=lo_open), sigma=self._sigma(sigma, array=True))
 
     def nonlinear_shift(self, a):
         """The relative nonlinear frequency shift k a²/ω_e² at amplitude(s) ``a``: the number the

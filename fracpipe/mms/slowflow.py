@@ -71,6 +71,11 @@ def _cubic_roots(c):
     return _polish(c, x)
 
 
+def _x_cubic(p0, k, mu, f):
+    """The steady-state cubic in x = a², k²x³ − 2kp0x² + (p0² + μ²)x − f² (module text)."""
+    return k * k, -2 * k * p0, p0**2 + mu**2, -(f**2)
+
+
 def duffing_states(p0, k, mu, f, tol=1e-9):
     """All steady states of the forced Duffing slow flow for arrays p0 = ωσ − κ, μ, f (module text).
 
@@ -92,7 +97,7 @@ def duffing_states(p0, k, mu, f, tol=1e-9):
     kf2 = k * f * f
     one = np.ones_like(p0)
     # in x: k² x³ − 2k p0 x² + (p0² + μ²) x − f² = 0
-    xs = _cubic_roots(np.stack([one * k * k, -2 * k * p0, p0**2 + mu**2, -f**2], axis=1))
+    xs = _cubic_roots(np.stack([one * v for v in _x_cubic(p0, k, mu, f)], axis=1))
     Px = p0[:, None] - k * xs
     # in P: P³ − p0 P² + μ² P + (k f² − p0 μ²) = 0
     Ps = _cubic_roots(np.stack([one, -p0, mu**2, kf2 - p0 * mu**2], axis=1))
@@ -104,7 +109,7 @@ def duffing_states(p0, k, mu, f, tol=1e-9):
     # forms represents one kind of root accurately; its copy from the other form does not pass)
     res_P = np.abs((p0[:, None] - P) * (P**2 + m2) - kf2[:, None]) / \
         ((np.abs(p0[:, None]) + np.abs(P)) * (P**2 + m2) + kf2[:, None] + 1e-300)
-    c = (k * k, -2 * k * p0[:, None], p0[:, None] ** 2 + m2, -(f**2)[:, None])
+    c = _x_cubic(p0[:, None], k, mu[:, None], f[:, None])
     terms = (c[0] * X**3, c[1] * X**2, c[2] * X, c[3] + 0 * X)
     res_x = np.abs(sum(terms)) / (sum(np.abs(t) for t in terms) + 1e-300)
     good = np.isfinite(X) & (X >= -1e-12 * (1 + np.abs(X))) & (res_P <= tol) & (res_x <= tol)
@@ -437,9 +442,7 @@ class DuffingFlow(PhaseFlow):
         return f / (mu * np.hypot(1.0, c))
 
     def _cubic(self, sigma, kappa, mu, f):
-        """The steady-state cubic in x = a², k²x³ − 2kp0x² + (p0² + μ²)x − f² (module text)."""
-        p0 = self.omega * sigma - kappa
-        return self.k**2, -2.0 * self.k * p0, p0**2 + mu**2, -(f**2)
+        return _x_cubic(self.omega * sigma - kappa, self.k, mu, f)
 
     def _fold_residual(self, sigma, kappa, mu, f):
         """The discriminant of the steady-state cubic: positive where three states exist."""

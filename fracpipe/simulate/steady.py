@@ -60,6 +60,17 @@ class SteadyState:
     success: bool = True
 
 
+def _check_step(model, Omega, steps_per_period, name):
+    """Refuse a forcing period whose steps are too long for the model's fastest mode, naming
+    ``name`` (the frequency argument) and the steps per period that would do."""
+    from .integrator import MAX_OMEGA_H, omega_max
+    w_max = omega_max(model)
+    if 2 * np.pi / (Omega * steps_per_period) * w_max > MAX_OMEGA_H:
+        raise ValueError(f"{name}={checks.show(Omega)} with steps_per_period={steps_per_period} gives a step "
+                         f"too long for the fastest mode (omega_max = {w_max:.4g}): use steps_per_period >= "
+                         f"{int(np.ceil(2 * np.pi * w_max / (Omega * MAX_OMEGA_H)))}")
+
+
 def steady_response(model: Model, F, Omega, *, settle_periods=300, measure_periods=20, steps_per_period=128,
                     order=1.0, y0=None, v0=None, method="cq", **limits) -> SteadyState:
     """Integrate to steady state and measure the ``order``·Ω harmonic.
@@ -75,17 +86,12 @@ def steady_response(model: Model, F, Omega, *, settle_periods=300, measure_perio
     trusted to vanish after a few damping times.
     """
     from . import integrate
-    from .integrator import MAX_OMEGA_H, omega_max
 
     Omega = checks.real(Omega, "Omega", 0.0, checks.FLOAT_LIMIT, lo_open=True)
     settle_periods = checks.integer(settle_periods, "settle_periods", 0)
     measure_periods = checks.integer(measure_periods, "measure_periods", 1)
     steps_per_period = checks.integer(steps_per_period, "steps_per_period", 4)
-    w_max = omega_max(model)
-    if 2 * np.pi / (Omega * steps_per_period) * w_max > MAX_OMEGA_H:
-        raise ValueError(f"Omega={checks.show(Omega)} with steps_per_period={steps_per_period} gives a step "
-                         f"too long for the fastest mode (omega_max = {w_max:.4g}): use steps_per_period >= "
-                         f"{int(np.ceil(2 * np.pi * w_max / (Omega * MAX_OMEGA_H)))}")
+    _check_step(model, Omega, steps_per_period, "Omega")
     order = checks.real(order, "order", 0.0, lo_open=True)
     if abs(order * measure_periods - round(order * measure_periods)) > 1e-9:
         raise ValueError(f"order={checks.show(order)} times measure_periods={measure_periods} must be a whole "
@@ -134,13 +140,7 @@ def sweep(model: Model, F, Omegas, *, settle_periods=200, measure_periods=10, st
                          f"length (or one be a single value)") from None
     if F.ndim != 1:
         raise ValueError(f"F and Omegas must be numbers or 1-D arrays, got shape {F.shape}")
-    checks.instance(model, "model", Model, "a fracpipe.Model")
-    steps = checks.integer(steps_per_period, "steps_per_period", 4)
-    from .integrator import MAX_OMEGA_H, omega_max
-    w_max = omega_max(model)
-    if 2 * np.pi / (float(Omegas.min()) * steps) * w_max > MAX_OMEGA_H:
-        raise ValueError(f"Omegas down to {checks.show(float(Omegas.min()))} with steps_per_period={steps} give a "
-                         f"step too long for the fastest mode (omega_max = {w_max:.4g})")
+    _check_step(model, float(Omegas.min()), checks.integer(steps_per_period, "steps_per_period", 4), "Omegas")
     check_executor(executor)
     if not isinstance(chain, bool):
         raise ValueError(f"chain={chain!r} must be True or False")
