@@ -16,6 +16,7 @@ from . import checks
 from .output import atomic, check_path
 from .mms import CONVENTIONS, DEFAULT
 from .model import Model, Params
+from .model.modes import SUPPORTS
 
 PARAM_FLAGS = ("eps", "gamma", "chi", "eta_bar", "beta", "u", "alpha", "xi0")
 
@@ -60,6 +61,8 @@ def _add_params(p, defaults=True):
                        help=f"{name} (default {getattr(d, name):g})" if defaults else name)
     if defaults:                    # a paper figure fixes its own number of modes (its caption's)
         g.add_argument("--n-modes", type=_count, default=2, help="Galerkin modes (default 2)")
+        g.add_argument("--supports", choices=SUPPORTS, default="pinned-pinned",
+                       help="end conditions, x = 0 first (default pinned-pinned, the paper's)")
 
 
 def _params(ns):
@@ -126,7 +129,7 @@ def cmd_curve(ns):
     if ns.csv is not None:
         _output(ns.csv, "--csv")
     p = _params(ns)
-    model = Model(p, n_modes=ns.n_modes)
+    model = Model(p, n_modes=ns.n_modes, supports=ns.supports)
     kind, vs = ns.kind, ns.vs
     param_vs = vs in PARAM_FLAGS
     _curve_options(ns)
@@ -249,7 +252,7 @@ def cmd_simulate(ns):
     if ns.csv is not None:
         _output(ns.csv, "--csv")
     p = _params(ns)
-    model = Model(p, n_modes=ns.n_modes)
+    model = Model(p, n_modes=ns.n_modes, supports=ns.supports)
     model.require_subcritical()
     w1 = float(model.omega[0])
     sweep = {"--sigma-from": ns.sigma_from, "--sigma-to": ns.sigma_to, "--sweep-n": ns.sweep_n,

@@ -21,6 +21,7 @@ import numpy as np
 
 from . import checks
 from .model.galerkin import Model
+from .model.modes import check_supports
 from .mms.validity import ValidityWarning
 from .model.params import Params
 from .resonances import RESONANCES
@@ -77,7 +78,8 @@ def _branch(model, kind, case):
         return frequency_branch(model, F, window, kind=kind, stability=False)
 
 
-def modes_table(params, n_modes=(1, 2, 3, 4, 6, 8), *, primary=None, superharmonic=None, subharmonic=None) -> list:
+def modes_table(params, n_modes=(1, 2, 3, 4, 6, 8), *, primary=None, superharmonic=None, subharmonic=None,
+                supports="pinned-pinned") -> list:
     """The nonlinear response of the N-mode model for each N in ``n_modes`` (module text).
 
     Parameters
@@ -87,12 +89,15 @@ def modes_table(params, n_modes=(1, 2, 3, 4, 6, 8), *, primary=None, superharmon
         Truncations, each 1 … 16.
     primary, superharmonic, subharmonic : (F, (sigma_lo, sigma_hi)), optional
         The force held fixed and the window of each resonance asked for (at least one).
+    supports : str
+        The end conditions (:data:`fracpipe.model.galerkin.SUPPORTS`).
 
     Returns
     -------
     list of ModesRow
     """
     checks.instance(params, "params", Params, "a fracpipe.Params")
+    check_supports(supports)
     ns = [checks.integer(n, "n_modes", 1, 16) for n in np.atleast_1d(np.asarray(n_modes, dtype=object))]
     cases = {"primary": _case(primary, "primary"), "superharmonic": _case(superharmonic, "superharmonic"),
              "subharmonic": _case(subharmonic, "subharmonic")}
@@ -100,7 +105,7 @@ def modes_table(params, n_modes=(1, 2, 3, 4, 6, 8), *, primary=None, superharmon
         raise ValueError("give at least one of primary, superharmonic, subharmonic: (F, (sigma_lo, sigma_hi))")
     rows = []
     for n in ns:
-        model = Model(params, n_modes=n)
+        model = Model(params, n_modes=n, supports=supports)
         w = float(model.omega[0])
         extra = {}
         if cases["primary"] is not None:
@@ -126,7 +131,7 @@ def modes_table(params, n_modes=(1, 2, 3, 4, 6, 8), *, primary=None, superharmon
 
 
 def confirm_by_simulation(params, n_modes, F, sigma, *, settle_periods=100, measure_periods=5,
-                          steps_per_period=512):
+                          steps_per_period=512, supports="pinned-pinned"):
     """Time integration of the N-mode model started on the stable upper primary state at σ.
 
     Returns
@@ -138,7 +143,7 @@ def confirm_by_simulation(params, n_modes, F, sigma, *, settle_periods=100, meas
     from .hb import states_at
     from .simulate import omega_max, steady_response
     checks.instance(params, "params", Params, "a fracpipe.Params")
-    model = Model(params, n_modes=checks.integer(n_modes, "n_modes", 1, 16))
+    model = Model(params, n_modes=checks.integer(n_modes, "n_modes", 1, 16), supports=check_supports(supports))
     F = checks.real(F, "F", -checks.FLOAT_LIMIT, checks.FLOAT_LIMIT)
     sigma = checks.real(sigma, "sigma", -1e6, 1e6)
     W = float(model.omega[0]) + sigma

@@ -32,6 +32,7 @@ import numpy as np
 from . import checks
 from .output import deliver
 from .model.galerkin import Model
+from .model.modes import check_supports
 from .model.params import Params
 from .parallel import check_executor, map_items
 from .mms.analysis import SIGMA_LIMIT
@@ -157,6 +158,7 @@ class _Row:
     n_modes: int
     mode: int
     convention: object
+    supports: str
     x_name: str
     x: np.ndarray
     y_name: str
@@ -167,7 +169,8 @@ class _Row:
 
 
 def stable_count(kind, x, y, *, sigma=None, params=None, n_modes=2, method="mms", F=None, Lambda=None, mode=1,
-                 convention=None, executor=None, progress=None, max_points=MAX_POINTS) -> Map:
+                 convention=None, executor=None, progress=None, max_points=MAX_POINTS,
+                 supports="pinned-pinned") -> Map:
     """The number of stable periodic states of a resonance over a grid (module text).
 
     Parameters
@@ -197,6 +200,8 @@ def stable_count(kind, x, y, *, sigma=None, params=None, n_modes=2, method="mms"
         tqdm progress bar (default: for long runs).
     max_points : int
         Refuse larger grids (raise it if you mean it).
+    supports : str
+        The end conditions of the model (:data:`fracpipe.model.galerkin.SUPPORTS`).
 
     Returns
     -------
@@ -211,6 +216,7 @@ def stable_count(kind, x, y, *, sigma=None, params=None, n_modes=2, method="mms"
     """
     checks.choice(kind, "kind", KINDS)
     checks.choice(method, "method", METHODS)
+    check_supports(supports)
     check_executor(executor)
     p = params if isinstance(params, Params) else Params(**(params or {}))
     fields = tuple(p.to_dict())
@@ -256,11 +262,11 @@ def stable_count(kind, x, y, *, sigma=None, params=None, n_modes=2, method="mms"
     from .mms import resolve
     conv = resolve(convention).name
     # check the model once (mode shapes, subcritical flow at the base point)
-    Model(p, n_modes=n_modes).require_excited(mode)
+    Model(p, n_modes=n_modes, supports=supports).require_excited(mode)
     # a row runs along an excitation axis when there is one (vectorised, or one continuation)
     swap = xn not in EXCITATIONS and yn in EXCITATIONS
     (an, av), (bn, bv) = ((yn, yv), (xn, xv)) if swap else ((xn, xv), (yn, yv))
-    rows = [_Row(kind, method, p.to_dict(), n_modes, mode, conv, an, av, bn, float(b), sigma, F, Lambda)
+    rows = [_Row(kind, method, p.to_dict(), n_modes, mode, conv, supports, an, av, bn, float(b), sigma, F, Lambda)
             for b in bv]
     out = map_items(_row, rows, executor=executor, progress=progress, desc=f"{kind} map ({method})",
                     label=lambda r: f"{r.y_name}={r.y:.6g}")
@@ -271,6 +277,8 @@ def stable_count(kind, x, y, *, sigma=None, params=None, n_modes=2, method="mms"
     fixed = {k: v for k, v in p.to_dict().items() if k not in axes}
     fixed.update({k: v for k, v in (("sigma", sigma), ("F", F), ("Lambda", Lambda)) if v is not None})
     fixed.update(n_modes=n_modes, mode=mode, convention=conv)
+    if supports != "pinned-pinned":
+        fixed.update(supports=supports)
     return Map(count=count, x=xv, y=yv, x_name=xn, y_name=yn, kind=kind, method=method, fixed=fixed,
                undetermined=undet)
 
@@ -321,7 +329,7 @@ def _mms_row(row):
     n = row.x.size
     if row.x_name in EXCITATIONS:               # vectorised along x
         p, sigma, F, Lambda = _point_values(row, 0)
-        model = Model(p, n_modes=row.n_modes)
+        model = Model(p, n_modes=row.n_modes, supports=row.supports)
         if row.kind == "primary":
             a = _analysis(row, model, None, None)
             if row.x_name == "sigma":
@@ -335,7 +343,7 @@ def _mms_row(row):
     out = []
     for i in range(n):                          # a parameter along x: one model per point
         p, sigma, F, Lambda = _point_values(row, i)
-        model = Model(p, n_modes=row.n_modes)
+        model = Model(p, n_modes=row.n_modes, supports=row.supports)
         if row.kind == "primary":
             b = _analysis(row, model, None, None).branches(np.array([sigma]), F)
         else:
@@ -378,7 +386,7 @@ def _hb_row(row):
     # one continuation along the row: in sigma at a fixed force, or in the force at a fixed sigma
     inner = row.x_name == "F" or (row.x_name == "sigma" and F is not None)
     if inner:
-        model = Model(p, n_modes=row.n_modes)
+        model = Model(p, n_modes=row.n_modes, supports=row.supports)
         pad = 0.02 * (row.x.max() - row.x.min() + 1e-12)
         if row.x_name == "sigma":
             # beyond the upper fold (estimated by the MMS, with a margin), so that a branch leaving
@@ -399,7 +407,7 @@ def _hb_row(row):
     out = np.zeros((2, n), int)
     for i in range(n):
         p, sigma, F, Lambda = _point_values(row, i)
-        model = Model(p, n_modes=row.n_modes)
+        model = Model(p, n_modes=row.n_modes, supports=row.supports)
         if F is None:                                     # Λ → the force that produces it here
             F = abs(float(_analysis(row, model, None, Lambda).force(sigma)))
         c = _force_curve(row, model, sigma, F)
@@ -434,5 +442,5 @@ def _hb_sub_point(row, i):
     and the subharmonic ones reached from it (:func:`fracpipe.compare.subharmonic_hb_states`)."""
     from .compare import subharmonic_hb_states
     p, sigma, F, Lambda = _point_values(row, i)
-    states = subharmonic_hb_states(_analysis(row, Model(p, n_modes=row.n_modes), F, Lambda), sigma)
+    states = subharmonic_hb_states(_analysis(row, Model(p, n_modes=row.n_modes, supports=row.supports), F, Lambda), sigma)
     return sum(s.stable is True for s in states), sum(s.stable is None for s in states)

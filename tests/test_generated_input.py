@@ -64,7 +64,7 @@ POOL = dict(
     a=0.5, a0=1.0, values=[0.3, 0.4], name="alpha", forces=[5.0, 10.0], Lambdas=[0.5, 1.0],
     mode=1, n_modes=2, t_end=0.05, dt=0.01, xi=0.5, guesses=[1.0], value=6.8, picks=[0.0],
     s=1j, psi=[0.1, 0.01], frequency=1.0, t=np.linspace(0, 1, 9), y=np.sin(np.linspace(0, 1, 9)),
-    Omegas=[6.8, 6.9], n=1, kind="primary", x=("sigma", [0.0, 0.1]),
+    Omegas=[6.8, 6.9], n=1, kind="primary", x=("sigma", [0.0, 0.1]), what="this analysis",
 )
 #: a function's own valid arguments, where the pool's do not fit it (or would be slow)
 BASE = {

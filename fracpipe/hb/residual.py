@@ -136,7 +136,7 @@ class HBSystem:
         hit = self._cache.get(key)
         if hit is None:
             L, dL = self._L(key)
-            hit = (self._real(L, np.diag(self.model.c1)), self._real(dL, np.zeros((self.N, self.N))))
+            hit = (self._real(L, np.asarray(self.model.stiffness)), self._real(dL, np.zeros((self.N, self.N))))
             if len(self._cache) > 16:
                 self._cache.clear()
             self._cache[key] = hit
@@ -155,11 +155,9 @@ class HBSystem:
         return self.E @ np.asarray(x).reshape(self.N, self.M).T          # (n_t, N)
 
     def nonlinear(self, x):
-        """Harmonics of N(ψ) = ψ_j Σ_m K_jm ψ_m², flattened like x."""
-        psi = self._psi(x)
-        K = np.asarray(self.model.cubic)
-        Nt = psi * ((psi**2) @ K.T)
-        return (self.P @ Nt).T.ravel()
+        """Harmonics of the stretching cubic N(ψ) = κ(ψᵀBψ)Bψ (ψ_j Σ_m K_jm ψ_m² on pinned ends),
+        flattened like x."""
+        return (self.P @ self.model.stretching.force(self._psi(x))).T.ravel()
 
     def _project(self, Jt):
         """The (size × size) Galerkin projection of a matrix field Jt(θ) of shape (n_t, N, N)."""
@@ -177,18 +175,14 @@ class HBSystem:
         return self._tangent(self._psi(x))
 
     def _tangent(self, psi):
-        K = np.asarray(self.model.cubic)
-        Jt = 2.0 * psi[:, :, None] * K[None] * psi[:, None, :]
-        Jt[:, np.arange(self.N), np.arange(self.N)] += (psi**2) @ K.T
-        return Jt
+        return self.model.stretching.tangent(psi)
 
     def evaluate(self, x, Omega, F, jacobian=True):
         """(R, ∂R/∂x or None, scale) at once, sharing the work: the residual, its Jacobian and the
         size of its terms (for the scaled residual ‖R‖∞/scale)."""
         Lm = self.linear_matrix(Omega)
         psi = self._psi(x)
-        K = np.asarray(self.model.cubic)
-        nl = (self.P @ (psi * ((psi**2) @ K.T))).T.ravel()
+        nl = (self.P @ self.model.stretching.force(psi)).T.ravel()
         Lx = Lm @ x
         fv = F * self.fvec.ravel()
         R = Lx + nl - fv

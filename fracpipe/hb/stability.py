@@ -160,7 +160,7 @@ def _hill(state) -> _Hill:
     Jhat = np.fft.fft(Jt, axis=0) / nt                       # Ĵ_m for m = 0 … n_t − 1 (negative m wrap)
     m = np.arange(-2 * H, 2 * H + 1)
     Jm = Jhat[m % nt]                                         # (4H+1, N, N)
-    w_max = float(np.sqrt(np.max(np.abs(model.c1))))
+    w_max = float(np.sqrt(model.stiffness_norm))
     K = max(H, int(np.ceil(w_max / w)) + 3)
     c = np.abs(state.harmonics)
     odd = float(np.max(c[0::2])) <= 1e-12 * max(float(np.max(c)), 1e-300)
@@ -308,7 +308,7 @@ def _rho(P: _Hill):
     m = P.model
     j = float(np.linalg.norm(P.J))                      # Frobenius: an upper bound of the 2-norm
     g = float(np.linalg.norm(np.asarray(m.gyro), 2)) + float(np.max(np.abs(m.c3)))
-    c1 = float(np.max(np.abs(m.c1)))
+    c1 = m.stiffness_norm
     # σ_min(Q(s)) ≥ |s|² − |s|(‖G‖ + ‖C3‖) − ‖C1‖ for |s| ≥ 1; bigger than ‖J‖ beyond the root
     r = 0.5 * (g + np.sqrt(g * g + 4.0 * (c1 + j)))
     return max(1.0, 1.05 * r + 1e-3)

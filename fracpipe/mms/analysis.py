@@ -28,6 +28,8 @@ def validated(model, mode, convention):
     excited mode, a known convention."""
     checks.instance(model, "model", Model, "a fracpipe.Model")
     conv = resolve(convention)
+    if not conv.gyroscopic:      # "paper" and "derived" drop G on the sine modes
+        model.require_pinned(f"convention={conv.name!r}")
     mode = model.require_excited(mode)
     model.require_subcritical()
     return conv, mode

@@ -139,15 +139,15 @@ class Convention:
             return Hard(Omega, P, Lam, Fv, np.abs(Fv).astype(complex))
         modes = None if self.gyroscopic else [j]
         Q = hard_operator(model, Omega, modes)
-        K = np.asarray(model.cubic)
+        S = model.stretching
         f0 = 0.5 * np.asarray(model.force_shape)
         if not self.gyroscopic:
-            K, f0 = K[j:j + 1, j:j + 1], f0[j:j + 1]
+            S, f0 = S.restricted([j]), f0[j:j + 1]
         jj = j if self.gyroscopic else 0
         if F is None:
-            Psub, c = hard_harmonic(Q, K, f0, Lambda=np.abs(amp), mode=jj)
+            Psub, c = hard_harmonic(Q, S, f0, Lambda=np.abs(amp), mode=jj)
         else:
-            Psub, c = hard_harmonic(Q, K, f0, F=amp)
+            Psub, c = hard_harmonic(Q, S, f0, F=amp)
         if self.gyroscopic:
             P = Psub
         else:

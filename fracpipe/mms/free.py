@@ -81,6 +81,8 @@ def free_decay(model: Model, a0: float = 1.0, mode: int = 1, convention=None) ->
     """
     conv = resolve(convention)
     checks.instance(model, "model", Model, "a fracpipe.Model")
+    if not conv.gyroscopic:
+        model.require_pinned(f"convention={conv.name!r}")
     mode = model.require_mode(mode)
     model.require_subcritical()
     a0 = checks.real(a0, "a0", 0.0)

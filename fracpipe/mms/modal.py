@@ -10,7 +10,8 @@ Projected with φ^H, the order-ε solvability condition of any resonance of this
 .. math:: 2i\,\omega_e A' + d\,A + n\,A^2\bar A + (\text{forcing and hard-excitation terms}) = 0,
 
 with :math:`2i\omega_e = \phi^H(2i\tilde\omega I + G)\phi`, :math:`d = \phi^H C_3\phi\,(i\tilde\omega)^\alpha`,
-:math:`n = \phi^H N_1`, :math:`N_{1,j} = \sum_m K_{jm}(2\phi_j|\phi_m|^2 + \bar\phi_j\phi_m^2)`.
+:math:`n = \phi^H C(\phi)` with C the e^{iωτ} component of the cubic (:func:`cubic_harmonic`;
+:math:`C_j = \sum_m K_{jm}(2\phi_j|\phi_m|^2 + \bar\phi_j\phi_m^2)` on pinned ends).
 On the own mode (φ = e_n): ω̃ = ω_e = ω_n, d = c_n3(iω_n)^α, n = 3c_n2.
 
 **Hard excitation.**  For the secondary resonances the forced response at Ω,
@@ -19,7 +20,8 @@ q ≈ P e^{iΩτ} + c.c., solves the harmonic balance of the Ω component
 .. math:: Q_\Omega P + C(P) = c\,f_0,\qquad Q_\Omega = C_1 - \Omega^2 I + i\Omega G + C_3(i\Omega)^\alpha,\quad
           f_0 = \tfrac12\varepsilon\phi(\xi_0),
 
-with :math:`C_j(P) = \sum_m K_{jm}(2P_j|P_m|^2 + \bar P_jP_m^2)` (:func:`cubic_harmonic`) and c = F̄
+with C(P) the Ω component of the stretching cubic (:func:`cubic_harmonic`; on pinned ends
+:math:`C_j(P) = \sum_m K_{jm}(2P_j|P_m|^2 + \bar P_jP_m^2)`) and c = F̄
 (fixed force) or P_n = Λ real, c complex (fixed Λ, |c| = F̄).  :func:`hard_harmonic` solves
 either by Newton's method, batched over Ω, with the analytic Jacobian.  At a fixed force the
 response can be multivalued; the state taken is the one continued from rest in the force, and
@@ -32,31 +34,19 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..model.galerkin import Model
+from ..model.galerkin import Model, Stretching
 
 __all__ = ["Reduction", "reduce", "cubic_harmonic", "hard_harmonic", "secondary_terms"]
 
 
-def cubic_harmonic(K, z):
-    r"""The e^{iωτ} component of :math:`\psi_j\sum_m K_{jm}\psi_m^2` for ψ = z e^{iωτ} + c.c.:
-    :math:`2z_j\sum_m K_{jm}|z_m|^2 + \bar z_j\sum_m K_{jm}z_m^2` (:math:`3c_2|z|^2z` on one mode).
+def cubic_harmonic(S: Stretching, z):
+    r"""The e^{iωτ} component of the stretching cubic for ψ = z e^{iωτ} + c.c.
+    (:meth:`~fracpipe.model.galerkin.Stretching.harmonic`; on pinned ends
+    :math:`2z_j\sum_m K_{jm}|z_m|^2 + \bar z_j\sum_m K_{jm}z_m^2`, :math:`3c_2|z|^2z` on one mode).
 
     ``z`` has shape (..., N).
     """
-    z = np.asarray(z, complex)
-    return 2 * z * ((np.abs(z) ** 2) @ K.T) + np.conj(z) * ((z**2) @ K.T)
-
-
-def _cubic_derivatives(K, z):
-    """Wirtinger derivatives (∂C/∂z, ∂C/∂z̄) of :func:`cubic_harmonic`, shape (..., N, N)."""
-    eye = np.eye(K.shape[0])
-    s1 = (np.abs(z) ** 2) @ K.T            # Σ_m K_jm |z_m|²
-    s2 = (z**2) @ K.T                      # Σ_m K_jm z_m²
-    zj = z[..., :, None]
-    zk = z[..., None, :]
-    A = 2 * eye * s1[..., :, None] + 2 * zj * K * np.conj(zk) + 2 * np.conj(zj) * K * zk
-    B = 2 * zj * K * zk + eye * s2[..., :, None]
-    return A, B
+    return S.harmonic(z)
 
 
 @dataclass(frozen=True)
@@ -111,16 +101,16 @@ def reduce(model: Model, mode: int, gyroscopic: bool) -> Reduction:
     j = mode - 1
     N = model.n_modes
     w_n = float(model.omega[j])
-    K = np.asarray(model.cubic)
+    S = model.stretching
     if not gyroscopic or N == 1:
         phi = np.zeros(N, complex)
         phi[j] = 1.0
         return Reduction(mode, w_n, w_n, phi, w_n, complex(model.fractional_stiffness(1j * w_n)[j, j]),
-                         float(3.0 * K[j, j]))
+                         float(3.0 * model.c2[j]))
     G = np.asarray(model.gyro)
     A = np.zeros((2 * N, 2 * N))
     A[:N, N:] = np.eye(N)
-    A[N:, :N] = -np.diag(model.c1)
+    A[N:, :N] = -np.asarray(model.stiffness)
     A[N:, N:] = -G
     ev, vec = np.linalg.eig(A)
     up = ev.imag > 0
@@ -136,7 +126,7 @@ def reduce(model: Model, mode: int, gyroscopic: bool) -> Reduction:
     m_r = np.vdot(phi, (2j * w_t * np.eye(N) + G) @ phi)          # purely imaginary
     d_r = np.vdot(phi, model.fractional_stiffness(1j * w_t) @ phi)
     return Reduction(mode, w_n, w_t, phi, float(m_r.imag) / 2.0, complex(d_r),
-                     float(np.vdot(phi, cubic_harmonic(K, phi)).real))
+                     float(np.vdot(phi, S.harmonic(phi)).real))
 
 
 def hard_operator(model: Model, Omega, modes=None):
@@ -146,15 +136,15 @@ def hard_operator(model: Model, Omega, modes=None):
     return model.dynamic_stiffness(1j * Omega)[:, idx][:, :, idx]
 
 
-def hard_harmonic(Q, K, f0, *, F=None, Lambda=None, mode=None, tol=1e-12, maxiter=60):
+def hard_harmonic(Q, S, f0, *, F=None, Lambda=None, mode=None, tol=1e-12, maxiter=60):
     r"""Solve :math:`Q P + C(P) = c f_0` for each member of a batch (the module text).
 
     Parameters
     ----------
     Q : ndarray of complex, shape (B, N, N)
         The damped linear operator at each Ω (:func:`hard_operator`).
-    K : ndarray, shape (N, N)
-        Stretching coefficients.
+    S : Stretching
+        The stretching cubic (``model.stretching``, or its restriction to the coordinates kept).
     f0 : ndarray, shape (N,)
         Force shape ½εφ(ξ0).
     F : array_like, shape (B,) or scalar
@@ -184,7 +174,7 @@ def hard_harmonic(Q, K, f0, *, F=None, Lambda=None, mode=None, tol=1e-12, maxite
     fixed_force = Lambda is None
     amp = np.broadcast_to(np.asarray(F if fixed_force else Lambda, float), (B,)).copy()
     P, c = _linear(Q, f0, amp, fixed_force, mode)
-    P, c, ok, res = _newton(Q, K, f0, P, c, fixed_force, mode, tol, maxiter)
+    P, c, ok, res = _newton(Q, S, f0, P, c, fixed_force, mode, tol, maxiter)
     if not ok.all():  # continuation in the amplitude from the linear solution
         idx = np.flatnonzero(~ok)
         Qb = Q[idx]
@@ -192,7 +182,7 @@ def hard_harmonic(Q, K, f0, *, F=None, Lambda=None, mode=None, tol=1e-12, maxite
         alive = np.ones(idx.size, bool)
         for frac in np.linspace(0.02, 1.0, 50):
             Pb, cb = _rescale(Pb, cb, frac * amp[idx], fixed_force, mode)
-            Pn, cn, okb, resb = _newton(Qb, K, f0, Pb, cb, fixed_force, mode, tol, maxiter)
+            Pn, cn, okb, resb = _newton(Qb, S, f0, Pb, cb, fixed_force, mode, tol, maxiter)
             alive &= okb          # a member whose small state folds away on the way is left to the scan
             Pb, cb = np.where(alive[:, None], Pn, Pb), np.where(alive, cn, cb)
             res[idx] = np.where(alive, resb, res[idx])
@@ -200,7 +190,7 @@ def hard_harmonic(Q, K, f0, *, F=None, Lambda=None, mode=None, tol=1e-12, maxite
         ok[idx[alive]] = True
     if fixed_force and not ok.all():
         idx = np.flatnonzero(~ok)
-        Pb, okb, resb = _smallest_state(Q[idx], K, f0, amp[idx], tol, maxiter)
+        Pb, okb, resb = _smallest_state(Q[idx], S, f0, amp[idx], tol, maxiter)
         P[idx[okb]] = Pb[okb]
         ok[idx] = okb
         res[idx] = resb
@@ -212,7 +202,7 @@ def hard_harmonic(Q, K, f0, *, F=None, Lambda=None, mode=None, tol=1e-12, maxite
     return P, c
 
 
-def _smallest_state(Q, K, f0, F, tol, maxiter, n_grid=97):
+def _smallest_state(Q, S, f0, F, tol, maxiter, n_grid=97):
     """At a fixed force whose small state has folded away (continuation from rest fails), the state
     of smallest amplitude this force produces: the response is traced from rest in Λ (where it is
     unique, the force |c|(Λ) following by linear solve), the first crossing |c| = |F̄| is bracketed
@@ -230,7 +220,7 @@ def _smallest_state(Q, K, f0, F, tol, maxiter, n_grid=97):
     P_lo = Pk.copy()
     for t in grid:
         Pk, ck = _rescale(Pk, ck, t * lam_lin, False, j)
-        Pk, ck, okk, _ = _newton(Q, K, f0, Pk, ck, False, j, tol, maxiter)
+        Pk, ck, okk, _ = _newton(Q, S, f0, Pk, ck, False, j, tol, maxiter)
         cross = okk & ~found & (np.abs(ck) >= np.abs(F))
         hi_f[cross] = t
         found |= cross
@@ -245,14 +235,14 @@ def _smallest_state(Q, K, f0, F, tol, maxiter, n_grid=97):
     for _ in range(40):
         mid = np.where(found, 0.5 * (a + b), a)
         Pt, ct = _rescale(Pm, cm, mid * lam_lin, False, j)
-        Pt, ct, okt, _ = _newton(Q, K, f0, Pt, ct, False, j, tol, maxiter)
+        Pt, ct, okt, _ = _newton(Q, S, f0, Pt, ct, False, j, tol, maxiter)
         below = okt & (np.abs(ct) < np.abs(F))
         a = np.where(found & below, mid, a)
         b = np.where(found & ~below, mid, b)
         Pm = np.where((found & okt)[:, None], Pt, Pm)
         cm = np.where(found & okt, ct, cm)
     Pm = Pm * (np.asarray(F, float) / np.where(cm != 0, cm, 1.0))[:, None]        # rotate onto c = F
-    Pf, _, ok, res = _newton(Q, K, f0, Pm, np.asarray(F, float).astype(complex), True, None, tol, maxiter)
+    Pf, _, ok, res = _newton(Q, S, f0, Pm, np.asarray(F, float).astype(complex), True, None, tol, maxiter)
     ok &= found
     return Pf, ok, res
 
@@ -275,7 +265,7 @@ def _rescale(P, c, amp, fixed_force, mode):
     return P, c * ratio
 
 
-def _newton(Q, K, f0, P, c, fixed_force, mode, tol, maxiter):
+def _newton(Q, S, f0, P, c, fixed_force, mode, tol, maxiter):
     """Batched Newton iterations on the members not yet converged; returns (P, c, converged, scaled
     residual).  A member whose iterate stops being finite is dropped (residual inf)."""
     B, N, _ = Q.shape
@@ -287,7 +277,7 @@ def _newton(Q, K, f0, P, c, fixed_force, mode, tol, maxiter):
     act = np.arange(B)
     for it in range(maxiter + 1):
         Qa, Pa, ca = Q[act], P[act], c[act]
-        r = np.einsum("bij,bj->bi", Qa, Pa) + cubic_harmonic(K, Pa) - ca[:, None] * f0
+        r = np.einsum("bij,bj->bi", Qa, Pa) + S.harmonic(Pa) - ca[:, None] * f0
         scale[act] = np.maximum(scale[act], np.maximum(np.abs(ca) * fmax, 1e-300))
         res[act] = np.max(np.abs(r), axis=1) / scale[act]
         conv = res[act] <= tol
@@ -296,7 +286,7 @@ def _newton(Q, K, f0, P, c, fixed_force, mode, tol, maxiter):
         act, Qa, Pa, ca, r = act[left], Qa[left], Pa[left], ca[left], r[left]
         if act.size == 0 or it == maxiter:
             break
-        A, Bm = _cubic_derivatives(K, Pa)
+        A, Bm = S.harmonic_derivatives(Pa)
         M1, M2 = Qa + A + Bm, Qa + A - Bm
         J = np.empty((act.size, 2 * N, 2 * N))
         J[:, :N, :N], J[:, :N, N:] = M1.real, -M2.imag
@@ -325,23 +315,24 @@ def _newton(Q, K, f0, P, c, fixed_force, mode, tol, maxiter):
     return P, c, ok, res
 
 
-def secondary_terms(red: Reduction, K, P):
+def secondary_terms(red: Reduction, S: Stretching, P):
     r"""The hard-excitation terms of the secondary resonances of mode ``red``, for P of shape (B, N).
 
-    Returns (x, s, u), each of shape (B,):
+    With T the symmetric trilinear form of the cubic (:meth:`~fracpipe.model.galerkin.Stretching.trilinear`),
+    returns (x, s, u), each of shape (B,):
 
-    * :math:`x = \phi^H X`, :math:`X_j = \sum_m K_{jm}[2\phi_j|P_m|^2 + 2\phi_m(\bar P_mP_j + P_m\bar P_j)]`
-      (the stiffness and damping the hard response adds to d);
-    * :math:`s = \phi^H(\sum_m K_{jm}P_jP_m^2)_j` (the superharmonic drive, 3Ω = ω̃ + σ̃);
-    * :math:`u = \phi^H(\sum_m K_{jm}(P_j\bar\phi_m^2 + 2\bar\phi_j\bar\phi_mP_m))_j` (the subharmonic
-      drive, Ω = 3ω̃ + σ̃).
+    * :math:`x = \phi^H X`, :math:`X = 6T(\phi, P, \bar P)` (the stiffness and damping the hard
+      response adds to d; on pinned ends
+      :math:`X_j = \sum_m K_{jm}[2\phi_j|P_m|^2 + 2\phi_m(\bar P_mP_j + P_m\bar P_j)]`);
+    * :math:`s = \phi^H T(P, P, P)` (the superharmonic drive, 3Ω = ω̃ + σ̃);
+    * :math:`u = \phi^H\,3T(\bar\phi, \bar\phi, P)` (the subharmonic drive, Ω = 3ω̃ + σ̃).
 
     On one mode (φ = 1, P = Λ) these are 6c_2Λ², c_2Λ³ and 3c_2Λ (Eqs. (55), (60)).
     """
-    phi, pc = red.phi, np.conj(red.phi)
+    phi = np.broadcast_to(red.phi, np.shape(P))
+    pc = np.conj(phi)
     P = np.asarray(P, complex)
-    X = (2 * phi * ((np.abs(P) ** 2) @ K.T) + 2 * P * ((phi * np.conj(P)) @ K.T)
-         + 2 * np.conj(P) * ((phi * P) @ K.T))
-    S = P * ((P**2) @ K.T)
-    U = P * (pc**2 @ K.T) + 2 * pc * ((pc * P) @ K.T)
-    return red.project(X), red.project(S), red.project(U)
+    X = 6.0 * S.trilinear(phi, P, np.conj(P))
+    Sd = S.trilinear(P, P, P)
+    U = 3.0 * S.trilinear(pc, pc, P)
+    return red.project(X), red.project(Sd), red.project(U)

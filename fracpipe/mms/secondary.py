@@ -301,7 +301,7 @@ class SecondaryResonance(ResonanceAnalysis):
         """(D, s, u) at each σ: D = d + x, and the two drives (:func:`~fracpipe.mms.modal.secondary_terms`)."""
         sigma = np.asarray(sigma, float)
         h = self._hard(sigma.ravel(), **excitation)
-        x, s, u = secondary_terms(self.reduction, np.asarray(self.model.cubic), h.P)
+        x, s, u = secondary_terms(self.reduction, self.model.stretching, h.P)
         shape = np.broadcast(sigma, *(np.asarray(v) for v in excitation.values() if v is not None)).shape
         return tuple(np.reshape(v, shape) for v in (self.reduction.d + x, s, u))
 

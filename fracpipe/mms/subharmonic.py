@@ -45,7 +45,7 @@ class SubharmonicResonance(SecondaryResonance):
     flow_class = SubharmonicFlow
 
     def _drive(self, s, u):
-        c2 = float(self.model.cubic[self.mode - 1, self.mode - 1])
+        c2 = float(self.model.c2[self.mode - 1])
         return np.abs(self.convention.subharmonic_drive(u, c2)) / 4.0
 
     # ------------------------------------------------------------------ steady states
@@ -128,9 +128,9 @@ class SubharmonicResonance(SecondaryResonance):
         red = self.reduction
         h = self._hard(np.array([sigma]))
         P = h.P[0] * (h.F[0] / h.c[0])     # the response to the real force F̄ cos Ωτ that a simulation applies
-        x, _, u = secondary_terms(red, np.asarray(self.model.cubic), P[None])
+        x, _, u = secondary_terms(red, self.model.stretching, P[None])
         D = red.d + x[0]
-        c2 = float(self.model.cubic[self.mode - 1, self.mode - 1])
+        c2 = float(self.model.c2[self.mode - 1])
         u = self.convention.subharmonic_drive(u[0], c2)
         W = float(self.Omega(sigma))
         z = (2.0 * red.omega_e * (W - 3.0 * red.omega_t) / 3.0 - D - red.n * a * a / 4.0) / (0.5 * u * a)

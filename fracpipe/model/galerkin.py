@@ -1,4 +1,4 @@
-r"""Galerkin reduction of Eq. (11) on the simply supported modes, Eqs. (13)–(22).
+r"""Galerkin reduction of Eq. (11), Eqs. (13)–(22), on the simply supported modes and on clamped ones.
 
 With :math:`\lambda(\xi,\tau)=\sum_{m=1}^{N}\psi_m(\tau)\phi_m(\xi)` and the
 orthonormal modes :math:`\phi_m=\sqrt2\sin(m\pi\xi)` (they satisfy Eq. (12)),
@@ -24,6 +24,19 @@ the N-mode form of Eqs. (15)–(16).  The coefficients (derived, see the chapter
   = 2\beta u\,\frac{2jk\,[1-(-1)^{j+k}]}{j^2-k^2}` (zero for ``j = k``), so
   :math:`c_{15}=G_{12}=-16\beta u/3` and :math:`c_{25}=G_{21}=+16\beta u/3`;
 * Eq. (22): :math:`f_j = \varepsilon\bar F\phi_j(\xi_0)`.
+
+**Other supports.**  With one or both ends clamped (``Model(..., supports=...)``) the trial
+functions are the beam eigenfunctions of :mod:`fracpipe.model.modes` and the same projection gives
+
+.. math::
+
+   \ddot\psi + G\dot\psi + C_1\psi + C_3D^\alpha\psi + \kappa(\psi^TB\psi)B\psi = f\cos\Omega\tau,
+
+with :math:`B_{jk}=\int\phi_j'\phi_k'`, :math:`C_1 = \beta[\gamma\,\mathrm{diag}(\lambda_j^4) +
+(1-u^2)B]` (a full matrix), :math:`C_3 = \beta\eta\,\mathrm{diag}(\lambda_j^4)`,
+:math:`G_{jk} = 2\beta u\int\phi_j\phi_k'`, :math:`\kappa = \tfrac12\varepsilon\chi\beta` and
+:math:`f_j = \varepsilon\bar F\phi_j(\xi_0)`.  On pinned ends B = diag((jπ)²) and this is the
+system above.
 """
 from __future__ import annotations
 
@@ -33,17 +46,24 @@ from functools import cached_property
 import numpy as np
 
 from .. import checks
+from . import modes
 from .params import Params, critical_velocity
 
-__all__ = ["Model", "mode_shape", "MAX_MODES"]
+__all__ = ["Model", "Stretching", "mode_shape", "MAX_MODES", "SUPPORTS"]
 
-#: Largest Galerkin truncation accepted (the coefficients are closed forms; the analyses
-#: and integrators scale with N², and 64 modes already resolve wavelengths of L/32).
+#: Largest Galerkin truncation accepted (the analyses and integrators scale with N², and 64
+#: modes already resolve wavelengths of L/32).
 MAX_MODES = 64
 
+#: The end conditions a model accepts (:mod:`fracpipe.model.modes`).
+SUPPORTS = modes.SUPPORTS
 
-def mode_shape(n, xi, derivative=0):
-    r"""Simply supported mode :math:`\phi_n(\xi)=\sqrt2\sin(n\pi\xi)` or its derivative.
+
+def mode_shape(n, xi, derivative=0, supports="pinned-pinned"):
+    r"""The orthonormal mode φ_n(ξ) of the Galerkin basis, or its ``derivative``-th ξ-derivative.
+
+    Simply supported (the paper): :math:`\phi_n(\xi)=\sqrt2\sin(n\pi\xi)`; clamped ends: the
+    beam eigenfunctions of :mod:`fracpipe.model.modes`.
 
     Parameters
     ----------
@@ -53,7 +73,11 @@ def mode_shape(n, xi, derivative=0):
         Axial coordinate(s) ξ in [0, 1].
     derivative : int
         Order of the ξ-derivative (0 … 4).
+    supports : {"pinned-pinned", "clamped-pinned", "clamped-clamped"}
+        The end conditions (ξ = 0 first).
     """
+    if supports != "pinned-pinned":
+        return modes.shape(n, xi, derivative, supports)
     n = checks.real_array(n, "n", 1.0)
     xi = checks.real_array(xi, "xi", 0.0, 1.0)
     derivative = checks.integer(derivative, "derivative", 0, 4)
@@ -63,82 +87,209 @@ def mode_shape(n, xi, derivative=0):
 
 
 @dataclass(frozen=True)
+class Stretching:
+    r"""The stretching cubic of the Galerkin model, :math:`f(\psi) = \kappa\,(\psi^TB\psi)\,B\psi`
+    (Eqs. (18), (20) for any supports), with :math:`B_{jk} = \int_0^1\phi_j'\phi_k'\,d\xi` and
+    :math:`\kappa = \tfrac12\varepsilon\chi\beta`.
+
+    Every method of the project that needs the cubic (the equations of motion, harmonic balance,
+    the multiple scales, the integrators) takes it from here.  On pinned ends B = diag((jπ)²) and
+    f_j = ψ_j Σ_m K_jm ψ_m² with :math:`K_{jm} = \kappa (j\pi)^2(m\pi)^2` (:attr:`separable`).
+    """
+
+    kappa: float
+    B: np.ndarray
+
+    def force(self, psi):
+        """f(ψ) for real states of shape (..., N)."""
+        Bp = psi @ self.B
+        return (self.kappa * np.sum(psi * Bp, axis=-1))[..., None] * Bp
+
+    def tangent(self, psi):
+        """∂f/∂ψ = κ[(ψᵀBψ)B + 2(Bψ)(Bψ)ᵀ], shape (..., N, N)."""
+        Bp = psi @ self.B
+        s = np.sum(psi * Bp, axis=-1)
+        return self.kappa * (s[..., None, None] * self.B + 2.0 * Bp[..., :, None] * Bp[..., None, :])
+
+    def trilinear(self, x, y, w):
+        r"""The symmetric trilinear form T with T(ψ, ψ, ψ) = f(ψ), for complex (..., N) arguments:
+        :math:`\tfrac\kappa3[(x^TBy)Bw + (y^TBw)Bx + (x^TBw)By]`."""
+        Bx, By, Bw = x @ self.B, y @ self.B, w @ self.B
+        xy, yw, xw = (np.sum(a * b, axis=-1)[..., None] for a, b in ((x, By), (y, Bw), (x, Bw)))
+        return (self.kappa / 3.0) * (xy * Bw + yw * Bx + xw * By)
+
+    def harmonic(self, z):
+        r"""The e^{iωτ} component of f(ψ) for ψ = z e^{iωτ} + c.c. (z of shape (..., N)):
+        :math:`3T(z, z, \bar z) = \kappa[2(\bar z^TBz)Bz + (z^TBz)B\bar z]`."""
+        z = np.asarray(z, complex)
+        Bz = z @ self.B
+        s1 = np.sum(np.conj(z) * Bz, axis=-1)[..., None]
+        s2 = np.sum(z * Bz, axis=-1)[..., None]
+        return self.kappa * (2.0 * s1 * Bz + s2 * np.conj(Bz))
+
+    def harmonic_derivatives(self, z):
+        """Wirtinger derivatives (∂C/∂z, ∂C/∂z̄) of :meth:`harmonic`, shape (..., N, N)."""
+        Bz = z @ self.B
+        Bc = np.conj(Bz)
+        s1 = np.sum(np.conj(z) * Bz, axis=-1)[..., None, None]
+        s2 = np.sum(z * Bz, axis=-1)[..., None, None]
+        A = 2.0 * (Bz[..., :, None] * Bc[..., None, :] + Bc[..., :, None] * Bz[..., None, :]) + 2.0 * s1 * self.B
+        Bm = 2.0 * Bz[..., :, None] * Bz[..., None, :] + s2 * self.B
+        return self.kappa * A, self.kappa * Bm
+
+    def restricted(self, idx) -> "Stretching":
+        """The cubic of the coordinates ``idx`` alone (the others held at zero)."""
+        idx = np.asarray(idx)
+        return Stretching(self.kappa, self.B[np.ix_(idx, idx)])
+
+    @property
+    def diagonal(self) -> bool:
+        """Whether B is diagonal (pinned ends): the cubic is then separable."""
+        return bool(np.all(self.B == np.diag(np.diag(self.B))))
+
+    @property
+    def separable(self) -> np.ndarray:
+        """K_jm = κ B_jj B_mm with f_j = ψ_j Σ_m K_jm ψ_m² (Eqs. (18), (20)); only for diagonal B."""
+        if not self.diagonal:
+            raise ValueError("the stretching cubic of clamped modes is not separable (B = int phi_j' phi_k' "
+                             "is a full matrix): use Stretching.force / harmonic instead of K_jm")
+        b = np.diag(self.B)
+        return self.kappa * np.outer(b, b)
+
+
+@dataclass(frozen=True)
 class Model:
-    """N-mode Galerkin model of the pipe, Eqs. (15)–(22), generalised to ``n_modes``.
+    """N-mode Galerkin model of the pipe, Eqs. (15)–(22), generalised to ``n_modes`` and supports.
 
     Parameters
     ----------
     params : Params
         Dimensionless parameters (Eq. (10)).
     n_modes : int
-        Number of simply supported modes kept (the paper uses 2).
+        Number of modes kept (the paper uses 2), 1 … 64.
+    supports : {"pinned-pinned", "clamped-pinned", "clamped-clamped"}
+        End conditions (ξ = 0 first).  ``"pinned-pinned"`` (the default) is the paper's simply
+        supported pipe, with the closed-form coefficients of Eqs. (17)–(22); the clamped pipes
+        use the beam eigenfunctions and quadrature (:mod:`fracpipe.model.modes`).
 
     Attributes
     ----------
+    stiffness : ndarray, shape (N, N)
+        Linear stiffness C_1 = β[γ diag(λ_j⁴) + (1 − u²)B] (Eq. (17): diag(c_j1) on pinned ends).
     c1 : ndarray, shape (N,)
-        Linear stiffness c_j1, Eq. (17).
-    cubic : ndarray, shape (N, N)
-        Stretching coefficients K_jm: the cubic force on mode j is
-        ψ_j Σ_m K_jm ψ_m² (Eqs. (18), (20)).
+        Its diagonal, c_j1 (Eq. (17)).
+    stretching : Stretching
+        The stretching cubic κ(ψᵀBψ)Bψ (Eqs. (18), (20)).
     c3 : ndarray, shape (N,)
-        Fractional damping c_j3, Eq. (19).
+        Fractional damping c_j3 = βηλ_j⁴, Eq. (19) (diagonal for every support).
     gyro : ndarray, shape (N, N)
-        Gyroscopic matrix G_jk (Eq. (21)); c_15 = G[0, 1], c_25 = G[1, 0].
+        Gyroscopic matrix G_jk = 2βu∫φ_jφ_k' (Eq. (21)); c_15 = G[0, 1], c_25 = G[1, 0].
     force_shape : ndarray, shape (N,)
         Modal force per unit F̄, ε φ_j(ξ0) (Eq. (22)).
+    wavenumbers : ndarray, shape (N,)
+        The beam eigenvalues λ_j (jπ on pinned ends).
     """
 
     params: Params = field(default_factory=Params)
     n_modes: int = 2
+    supports: str = "pinned-pinned"
+    stiffness: np.ndarray = field(init=False, repr=False, compare=False)
     c1: np.ndarray = field(init=False, repr=False, compare=False)
-    cubic: np.ndarray = field(init=False, repr=False, compare=False)
+    stretching: Stretching = field(init=False, repr=False, compare=False)
     c3: np.ndarray = field(init=False, repr=False, compare=False)
     gyro: np.ndarray = field(init=False, repr=False, compare=False)
     force_shape: np.ndarray = field(init=False, repr=False, compare=False)
+    wavenumbers: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
         if not isinstance(self.params, Params):
             raise ValueError(f"params must be a fracpipe.Params, got {type(self.params).__name__}")
         n = checks.integer(self.n_modes, "n_modes", 1, MAX_MODES)
         object.__setattr__(self, "n_modes", n)
+        modes.check_supports(self.supports)
         p = self.params
-        j = np.arange(1, n + 1, dtype=float)
-        k = j * np.pi
-        c1 = p.beta * k**2 * (p.gamma * k**2 + 1.0 - p.u**2)
-        cubic = 0.5 * p.eps * p.chi * p.beta * np.outer(k**2, k**2)
+        kappa = 0.5 * p.eps * p.chi * p.beta
+        if self.supports == "pinned-pinned":           # the closed forms, Eqs. (17)–(22)
+            j = np.arange(1, n + 1, dtype=float)
+            k = j * np.pi
+            c1 = p.beta * k**2 * (p.gamma * k**2 + 1.0 - p.u**2)
+            stiffness = np.diag(c1)
+            B = np.diag(k**2)
+            J, K = np.meshgrid(j, j, indexing="ij")
+            with np.errstate(divide="ignore", invalid="ignore"):
+                integral = np.where(J == K, 0.0, 2 * J * K * (1 - (-1.0) ** (J + K)) / (J**2 - K**2))
+            shape = mode_shape(j, p.xi0)
+        else:                                          # beam eigenfunctions, by quadrature
+            k, B, integral, shape = modes.integrals(n, self.supports, p.xi0)
+            stiffness = p.beta * (p.gamma * np.diag(k**4) + (1.0 - p.u**2) * B)
+            c1 = np.diag(stiffness).copy()
         c3 = p.beta * p.eta * k**4
-        J, K = np.meshgrid(j, j, indexing="ij")
-        with np.errstate(divide="ignore", invalid="ignore"):
-            integral = np.where(J == K, 0.0, 2 * J * K * (1 - (-1.0) ** (J + K)) / (J**2 - K**2))
         gyro = 2.0 * p.beta * p.u * integral
-        shape = mode_shape(j, p.xi0)
+        shape = np.array(shape, dtype=float)
         shape[np.abs(shape) < 1e-12] = 0.0  # exact nodes (e.g. mode 2 at mid-span)
         force_shape = p.eps * shape
-        for name, value in dict(c1=c1, cubic=cubic, c3=c3, gyro=gyro, force_shape=force_shape).items():
+        B.setflags(write=False)
+        object.__setattr__(self, "stretching", Stretching(float(kappa), B))
+        for name, value in dict(stiffness=stiffness, c1=c1, c3=c3, gyro=gyro, force_shape=force_shape,
+                                wavenumbers=np.array(k, dtype=float)).items():
             value.setflags(write=False)
             object.__setattr__(self, name, value)
 
     # ------------------------------------------------------------------ derived quantities
     @property
+    def pinned(self) -> bool:
+        """Whether both ends are pinned (the paper's pipe, with the closed-form coefficients)."""
+        return self.supports == "pinned-pinned"
+
+    @property
+    def cubic(self) -> np.ndarray:
+        """Stretching coefficients K_jm, the cubic force on mode j being ψ_j Σ_m K_jm ψ_m²
+        (Eqs. (18), (20)); pinned ends only (:attr:`Stretching.separable`)."""
+        return self.stretching.separable
+
+    @property
     def c2(self) -> np.ndarray:
-        """Self-stretching coefficients c_j2 = K_jj, Eq. (18)."""
-        return np.diag(self.cubic).copy()
+        """Self-stretching coefficients c_j2 = κB_jj² (the cubic of mode j alone), Eq. (18)."""
+        return self.stretching.kappa * np.diag(self.stretching.B) ** 2
 
     @property
     def omega(self) -> np.ndarray:
-        """Natural frequencies ω_n = √c_n1 used by the MMS (NaN for a mode past divergence)."""
-        c1 = np.asarray(self.c1, dtype=float)
-        return np.sqrt(np.where(c1 > 0, c1, np.nan))
+        """Natural frequencies of the undamped pipe without the gyroscopic term: √ of the
+        eigenvalues of :attr:`stiffness` (NaN for one past divergence).  On pinned ends these are
+        ω_n = √c_n1 in the order of the modes; otherwise in ascending order."""
+        ev = np.asarray(self.c1, dtype=float) if self.pinned else np.linalg.eigvalsh(self.stiffness)
+        return np.sqrt(np.where(ev > 0, ev, np.nan))
+
+    @property
+    def stiffness_norm(self) -> float:
+        """‖C_1‖₂, the largest |eigenvalue| of the stiffness (max |c_j1| on pinned ends)."""
+        if self.pinned:
+            return float(np.max(np.abs(self.c1)))
+        return float(np.max(np.abs(np.linalg.eigvalsh(self.stiffness))))
 
     @property
     def critical_velocities(self) -> np.ndarray:
-        """Divergence velocities u_cr,n = √(1 + γ (nπ)²), n = 1 … N."""
-        return critical_velocity(np.arange(1, self.n_modes + 1), self.params.gamma)
+        """Divergence velocities u_cr,n, n = 1 … N: where the stiffness is singular,
+        u² = 1 + γμ_n with μ_n the eigenvalues of diag(λ⁴) against B (the Euler buckling loads of
+        the truncation).  On pinned ends μ_n = (nπ)², u_cr,n = √(1 + γ(nπ)²)."""
+        if self.pinned:
+            return critical_velocity(np.arange(1, self.n_modes + 1), self.params.gamma)
+        from scipy.linalg import eigh
+
+        mu = eigh(np.diag(self.wavenumbers**4), self.stretching.B, eigvals_only=True)
+        return np.sqrt(1.0 + self.params.gamma * mu)
 
     @property
     def u_cr1(self) -> float:
-        """First divergence velocity u_cr1 = √(1 + γπ²)."""
-        return float(critical_velocity(1, self.params.gamma))
+        """First divergence velocity (√(1 + γπ²) on pinned ends)."""
+        return float(self.critical_velocities[0])
+
+    def require_pinned(self, what: str) -> None:
+        """Raise ``ValueError`` unless both ends are pinned (``what`` needs the closed forms)."""
+        if not self.pinned:
+            raise ValueError(f"{what} is written for pinned ends (the closed-form sine-mode coefficients "
+                             f"of Eqs. (17)-(22)); this model has supports={self.supports!r}: use "
+                             f"convention='gyroscopic', harmonic balance or time integration")
 
     def require_subcritical(self) -> None:
         """Raise ``ValueError`` unless u < u_cr1 (the straight pipe is stable).
@@ -168,25 +319,28 @@ class Model:
         return mode
 
     def replace(self, **changes) -> "Model":
-        """Rebuild the model with some ``Params`` fields changed (``n_modes`` may be changed too)."""
+        """Rebuild the model with some ``Params`` fields changed (``n_modes`` and ``supports`` too)."""
         n = changes.pop("n_modes", self.n_modes)
-        return Model(self.params.replace(**changes), n_modes=n)
+        supports = changes.pop("supports", self.supports)
+        return Model(self.params.replace(**changes), n_modes=n, supports=supports)
 
     def coefficients(self) -> dict:
-        """The coefficients under the paper's names (c11, c12, …, c15, c25, f1 …).
+        """The coefficients under the paper's names (c11, c12, …, c15, c25, f1 …); pinned ends only.
 
         ``c_j4`` and ``c_j5`` are listed for the two-mode pairs (j, 3 − j) only; the
         full matrices are :attr:`cubic` and :attr:`gyro`.  ``f_j`` is per unit F̄.
         """
+        self.require_pinned("the paper's coefficient table c_jk")
+        cubic = self.cubic
         out = {}
         for j in range(self.n_modes):
             n = j + 1
             out[f"c{n}1"] = float(self.c1[j])
-            out[f"c{n}2"] = float(self.cubic[j, j])
+            out[f"c{n}2"] = float(cubic[j, j])
             out[f"c{n}3"] = float(self.c3[j])
             if self.n_modes >= 2 and n <= 2:
                 other = 1 - j
-                out[f"c{n}4"] = float(self.cubic[j, other])
+                out[f"c{n}4"] = float(cubic[j, other])
                 out[f"c{n}5"] = float(self.gyro[j, other])
             out[f"f{n}"] = float(self.force_shape[j])
         return out
@@ -194,8 +348,8 @@ class Model:
     # ------------------------------------------------------------------ the linear operator
     @cached_property
     def _matrices(self):
-        """(I, diag c1, diag c3), built once."""
-        out = (np.eye(self.n_modes), np.diag(self.c1), np.diag(self.c3))
+        """(I, C1, diag c3), built once."""
+        out = (np.eye(self.n_modes), np.array(self.stiffness), np.diag(self.c3))
         for v in out:
             v.setflags(write=False)
         return out
@@ -243,11 +397,12 @@ class Model:
 
     # ------------------------------------------------------------------ equations of motion
     def cubic_force(self, psi):
-        """Stretching force ψ_j Σ_m K_jm ψ_m² for states ``psi`` of shape (..., N)."""
+        """Stretching force κ(ψᵀBψ)Bψ (ψ_j Σ_m K_jm ψ_m² on pinned ends) for states ``psi`` of
+        shape (..., N) (:class:`Stretching`)."""
         psi = checks.real_array(psi, "psi")
         if psi.shape[-1:] != (self.n_modes,):
             raise ValueError(f"psi must have shape (..., {self.n_modes}) for this model, got {psi.shape}")
-        return psi * ((psi**2) @ self.cubic.T)
+        return self.stretching.force(psi)
 
 
 def _complex(s):

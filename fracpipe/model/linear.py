@@ -35,7 +35,7 @@ def _companion_eigs(model: Model, damping: np.ndarray) -> np.ndarray:
     C = model.gyro + damping
     A = np.zeros((2 * n, 2 * n))
     A[:n, n:] = np.eye(n)
-    A[n:, :n] = -np.diag(model.c1)
+    A[n:, :n] = -np.asarray(model.stiffness)
     A[n:, n:] = -C
     return np.linalg.eigvals(A)
 

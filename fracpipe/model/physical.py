@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import checks
+from .modes import check_supports, shape
 from .params import Params, critical_velocity
 
 __all__ = ["PhysicalPipe"]
@@ -37,9 +38,18 @@ _DERIVED = {
     "u": ("U sqrt(M/T)", ("U", "M", "T")),
 }
 
+def _peak(mode, supports):
+    """max |φ_mode(ξ)| over [0, 1]: a grid, then Newton's method on φ' = 0 at the best node."""
+    xi = np.linspace(0.0, 1.0, 64 * mode + 1)
+    x = float(xi[np.argmax(np.abs(shape(mode, xi, 0, supports)))])
+    for _ in range(8):
+        x = min(max(x - shape(mode, x, 1, supports) / shape(mode, x, 2, supports), 0.0), 1.0)
+    return float(abs(shape(mode, x, 0, supports)))
+
+
 @dataclass(frozen=True)
 class PhysicalPipe:
-    """Physical properties of a simply supported pipe conveying fluid, SI units.
+    """Physical properties of a pipe conveying fluid, SI units, and its supports.
 
     Attributes
     ----------
@@ -61,6 +71,10 @@ class PhysicalPipe:
         Axial tension [N] (> 0).
     eps, xi0 : float
         The bookkeeping ε and the force position ξ0 (as in :class:`Params`).
+    supports : str
+        The end conditions, x = 0 first: ``"pinned-pinned"`` (the paper's, default),
+        ``"clamped-pinned"`` or ``"clamped-clamped"``.  The dimensionless :attr:`params` do not
+        depend on them; :meth:`model`, :meth:`critical_speeds` and the displacements do.
 
     Examples
     --------
@@ -82,8 +96,10 @@ class PhysicalPipe:
     T: float
     eps: float = 0.005
     xi0: float = 0.5
+    supports: str = "pinned-pinned"
 
     def __post_init__(self):
+        check_supports(self.supports)
         pos = dict(lo=0.0, lo_open=True)
         spec = {"E": pos, "I": pos, "A": pos, "L": pos, "M": pos, "m": pos,
                 "T": dict(lo=0.0, lo_open=True, hint=" (the scaling of Eq. (10) divides by the tension)"),
@@ -126,6 +142,12 @@ class PhysicalPipe:
                                      f"which is not valid ({e}): change these SI values") from None
             raise
 
+    def model(self, n_modes: int = 2):
+        """The :class:`~fracpipe.model.galerkin.Model` of this pipe with ``n_modes`` modes."""
+        from .galerkin import Model
+
+        return Model(self.params, n_modes=n_modes, supports=self.supports)
+
     def replace(self, **changes) -> "PhysicalPipe":
         """A copy with some properties changed (validated again)."""
         return dataclasses.replace(self, **changes)
@@ -144,19 +166,27 @@ class PhysicalPipe:
         return checks.real_array(u, "u") * self.speed_scale
 
     def critical_speeds(self, n_modes: int = 2):
-        """Divergence flow speeds of modes 1 … n_modes [m/s]."""
-        n = np.arange(1, checks.integer(n_modes, "n_modes", 1) + 1)
-        return critical_velocity(n, self.params.gamma) * self.speed_scale
+        """Divergence flow speeds of modes 1 … n_modes [m/s] (clamped ends: from a Galerkin model
+        of n_modes + 8 modes, converged to better than 1e-5)."""
+        n_modes = checks.integer(n_modes, "n_modes", 1, 56)
+        if self.supports == "pinned-pinned":
+            return critical_velocity(np.arange(1, n_modes + 1), self.params.gamma) * self.speed_scale
+        return self.model(n_modes + 8).critical_velocities[:n_modes] * self.speed_scale
 
     def amplitude_scale(self, mode: int = 1, xi=None) -> float:
         """Metres of transverse displacement at ξ per unit modal amplitude of ψ_mode: L·|φ_n(ξ)|.
 
-        ``xi=None`` takes an antinode of the mode (|φ_n| = √2).
+        ``xi=None`` takes the largest |φ_n| over the span (an antinode: √2 on pinned ends).
         """
-        mode = checks.integer(mode, "mode", 1)
+        mode = checks.integer(mode, "mode", 1, 10_000)
         if xi is None:
-            return float(self.L * np.sqrt(2.0))
-        return float(self.L * abs(np.sqrt(2.0) * np.sin(mode * np.pi * checks.real(xi, "xi", 0.0, 1.0))))
+            if self.supports == "pinned-pinned":
+                return float(self.L * np.sqrt(2.0))
+            return float(self.L * _peak(mode, self.supports))
+        xi = checks.real(xi, "xi", 0.0, 1.0)
+        if self.supports == "pinned-pinned":
+            return float(self.L * abs(np.sqrt(2.0) * np.sin(mode * np.pi * xi)))
+        return float(self.L * abs(shape(mode, xi, 0, self.supports)))
 
     def displacement(self, a, mode: int = 1, xi=None):
         """Modal amplitude a of ψ_mode → transverse displacement amplitude [m] at ξ (default an antinode)."""

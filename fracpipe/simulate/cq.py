@@ -221,10 +221,12 @@ def _gauss_py(J, b, N):
 
 
 def _local_osc(t_lo, t_hi, h, ha, w, b0, hist, use_hist, Sk, ck, ek, gk, Y, V, A, Y0, Wst, s,
-               C1, C3, K, G, fsh, F, Om, tol, status):
+               C1, C3, Bs, kap, G, fsh, F, Om, tol, status):
     """Trapezoidal (Newmark average-acceleration) steps of the N-mode Galerkin system.
 
-    Far memory as in :func:`_local_relax`; ``Sk`` has shape (B, N, K).  ``status[0]`` records
+    Far memory as in :func:`_local_relax`; ``Sk`` has shape (B, N, K).  The stiffness ``C1`` is
+    an (N, N) matrix, the damping ``C3`` its diagonal, the cubic κ(ψᵀBψ)Bψ is given by ``Bs`` = B
+    and ``kap`` = κ (:class:`~fracpipe.model.galerkin.Stretching`).  ``status[0]`` records
     the first step whose Newton iteration did not converge, ``status[1]`` the first step whose
     state is not finite (the kernel returns there); −1 if none.
     """
@@ -233,6 +235,7 @@ def _local_osc(t_lo, t_hi, h, ha, w, b0, hist, use_hist, Sk, ck, ek, gk, Y, V, A
     R = np.empty(N)
     Yk = np.empty(N)
     res = np.empty(N)
+    Bp = np.empty(N)
     J = np.empty((N, N))
     for t in range(t_lo, t_hi):
         tt = t * h
@@ -255,18 +258,24 @@ def _local_osc(t_lo, t_hi, h, ha, w, b0, hist, use_hist, Sk, ck, ek, gk, Y, V, A
                 Yk[j] = Y[t - 1, b, j] + h * V[b, j] + 0.5 * h * h * A[b, j]
             converged = False
             for it in range(30):
+                ss = 0.0
                 for j in range(N):
-                    sq = 0.0
+                    bp = 0.0
                     for m in range(N):
-                        sq += K[j, m] * Yk[m] * Yk[m]
+                        bp += Bs[j, m] * Yk[m]
+                    Bp[j] = bp
+                    ss += Yk[j] * bp
+                for j in range(N):
                     g = 0.0
+                    cy = 0.0
                     for m in range(N):
                         g += G[j, m] * (2.0 * (Yk[m] - Y[t - 1, b, m]) / h - V[b, m])
+                        cy += C1[j, m] * Yk[m]
                     res[j] = (4.0 / (h * h)) * (Yk[j] - Y[t - 1, b, j]) - (4.0 / h) * V[b, j] - A[b, j] \
-                        - f * fsh[j] + g + C1[j] * Yk[j] + Yk[j] * sq + C3[j] * ha * (w[0] * (Yk[j] - Y0[b, j]) + R[j])
+                        - f * fsh[j] + g + cy + kap * ss * Bp[j] + C3[j] * ha * (w[0] * (Yk[j] - Y0[b, j]) + R[j])
                     for m in range(N):
-                        J[j, m] = (2.0 / h) * G[j, m] + 2.0 * Yk[j] * K[j, m] * Yk[m]
-                    J[j, j] += 4.0 / (h * h) + C1[j] + sq + C3[j] * ha * w[0]
+                        J[j, m] = (2.0 / h) * G[j, m] + C1[j, m] + kap * (ss * Bs[j, m] + 2.0 * Bp[j] * Bp[m])
+                    J[j, j] += 4.0 / (h * h) + C3[j] * ha * w[0]
                 _gauss(J, res, N)  # res <- J^{-1} res
                 dY = res
                 err = 0.0
@@ -454,13 +463,14 @@ def step_cq(model, n, h, F, Omega, y0, v0, *, b0=64, tol=1e-12, exponents=None, 
     g = starting_exponents(alpha, kind="oscillator") if exponents is None else np.asarray(exponents, float)
     s = len(g)
     Wst = np.ascontiguousarray(starting_weights(alpha, n + 1, g, w)) if s else np.zeros((n + 1, 0))
-    C1 = np.ascontiguousarray(model.c1, dtype=float)
+    C1 = np.ascontiguousarray(model.stiffness, dtype=float)
     C3 = np.ascontiguousarray(model.c3, dtype=float)
-    K = np.ascontiguousarray(model.cubic, dtype=float)
+    Bs = np.ascontiguousarray(model.stretching.B, dtype=float)
+    kap = float(model.stretching.kappa)
     G = np.ascontiguousarray(model.gyro, dtype=float)
     fsh = np.ascontiguousarray(model.force_shape, dtype=float)
     y0 = np.ascontiguousarray(y0, float)
-    a0 = F[:, None] * fsh - v0 @ G.T - C1 * y0 - model.cubic_force(y0)
+    a0 = F[:, None] * fsh - v0 @ G.T - y0 @ C1.T - model.cubic_force(y0)
     Y = np.empty((n + 1, B, N))
     Y[0] = y0
     Y[1:s + 1] = y0
@@ -475,7 +485,7 @@ def step_cq(model, n, h, F, Omega, y0, v0, *, b0=64, tol=1e-12, exponents=None, 
     for _ in range(4 if s else 1):
         V, A = np.ascontiguousarray(v0, float).copy(), a0.copy()
         status[0] = -1  # only the last pass counts
-        step(1, ns + 1, h, ha, w, b0, *mem, Y, V, A, y0, Wst, s, C1, C3, K, G, fsh, F, Omega, tol, status)
+        step(1, ns + 1, h, ha, w, b0, *mem, Y, V, A, y0, Wst, s, C1, C3, Bs, kap, G, fsh, F, Omega, tol, status)
         if status[1] >= 0:
             return Y[: status[1]], V, status
     U = None
@@ -485,7 +495,7 @@ def step_cq(model, n, h, F, Omega, y0, v0, *, b0=64, tol=1e-12, exponents=None, 
     for lo, hi in blocks(ns + 1, n, b0, far is not None):
         if far is not None and lo % b0 == 0:
             far.update(hist, U, lo)
-        step(lo, hi, h, ha, w, b0, *mem, Y, V, A, y0, Wst, s, C1, C3, K, G, fsh, F, Omega, tol, status)
+        step(lo, hi, h, ha, w, b0, *mem, Y, V, A, y0, Wst, s, C1, C3, Bs, kap, G, fsh, F, Omega, tol, status)
         if status[1] >= 0:
             return Y[: status[1]], V, status
         if far is not None:

@@ -44,7 +44,7 @@ def step_gl(model: Model, n_steps, h, F, Omega, y0, v0):
     B, N = y0.shape
     alpha = model.params.alpha
     w = gl_weights(alpha, n_steps + 2) * h ** (-alpha)
-    c1, c3, G = np.asarray(model.c1), np.asarray(model.c3), np.asarray(model.gyro)
+    C1, c3, G = np.asarray(model.stiffness), np.asarray(model.c3), np.asarray(model.gyro)
     fshape = np.asarray(model.force_shape)
     I = np.eye(N)
     Ainv = np.linalg.inv(I + 0.5 * h * G)
@@ -57,7 +57,7 @@ def step_gl(model: Model, n_steps, h, F, Omega, y0, v0):
 
     def rhs(n, yn, Dn):
         force = (F * np.cos(Omega * t[n]))[:, None] * fshape
-        return force - c1 * yn - model.cubic_force(yn) - c3 * Dn
+        return force - yn @ C1.T - model.cubic_force(yn) - c3 * Dn
 
     D_prev = np.zeros((B, N))
     y_prev = y0 - h * v0 + 0.5 * h * h * (rhs(0, y0, D_prev) - v0 @ G.T)

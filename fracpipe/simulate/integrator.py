@@ -122,7 +122,7 @@ def omega_max(model: Model) -> float:
     N = model.n_modes
     A = np.zeros((2 * N, 2 * N))
     A[:N, N:] = np.eye(N)
-    A[N:, :N] = -np.diag(model.c1)
+    A[N:, :N] = -np.asarray(model.stiffness)
     A[N:, N:] = -np.asarray(model.gyro)
     return float(np.max(np.abs(np.linalg.eigvals(A))))
 
@@ -233,7 +233,9 @@ def integrate(model: Model, t_end, dt, *, method="cq", F=0.0, Omega=0.0, y0=None
                                f"{checks.show(float(np.max(np.abs(F))))})")
     t = h * np.arange(n + 1)
     A = np.max(np.abs(Y), axis=(0, 1))                      # largest |ψ_m| reached
-    w_tan = float(np.sqrt(np.max(np.asarray(model.c1) + 3.0 * np.asarray(model.cubic) @ (A * A))))
+    S = model.stretching                                     # C1 + 3κ(AᵀBA)B: c_j1 + 3Σ_m K_jm A_m² if pinned
+    tangent = np.asarray(model.stiffness) + 3.0 * S.kappa * float(A @ S.B @ A) * S.B
+    w_tan = float(np.sqrt(np.max(np.diag(tangent) if model.pinned else np.linalg.eigvalsh(tangent))))
     if w_tan * h > MAX_OMEGA_H:
         msg = (f"the response stiffened beyond the step: at the largest amplitude reached the tangent frequency "
                f"is {w_tan:.4g}, so omega*dt = {w_tan * h:.3g} > {MAX_OMEGA_H:g}; the result is inaccurate "
