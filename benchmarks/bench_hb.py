@@ -9,6 +9,8 @@ Everything is measured here, in one process, one after the other; nothing is ext
   Floquet stability at every point, at ``ds_max = 1/40`` (the coarsest round step that still
   gives ≥ 300 points): the best of 3 wall times.  ``hb_curve_default_step_s`` is the same curve
   at the default step (1/60, more points); the simulation ratio uses that one.
+* ``hb_point_us``: ``hb_curve_2mode_s`` per point of that curve, in µs: the cost of one
+  continuation point with its certified Floquet verdict.
 * ``speedup_vs_simulation``: every *stable* state of that curve (time integration cannot hold
   an unstable one) computed again by the fast Caputo integrator, each run started on the HB
   state itself (the most favourable start) and measured after the settling time.  The settling
@@ -154,6 +156,7 @@ def main():
     speed_ph, ph = bench_pyharm()
     print(f"speedup vs simulation {speed_sim:.0f}; per point vs pyHarm {speed_ph:.1f}")
     print(json.dumps({"hb_curve_2mode_s": round(t_coarse, 3), "hb_curve_points": len(coarse.x),
+                      "hb_point_us": round(t_coarse / len(coarse.x) * 1e6, 1),
                       "hb_curve_default_step_s": round(t_hb, 3), "hb_curve_default_step_points": len(curve.x),
                       "speedup_vs_simulation": float(f"{speed_sim:.3g}"),
                       "speedup_vs_pyharm": float(f"{speed_ph:.3g}"),

@@ -173,7 +173,8 @@ def cmd_curve(ns):
         ns.method, f"multiple scales, convention {ns.convention}")
     header = (f"fracpipe {kind} resonance, mode {ns.mode}, {method}; all quantities dimensionless (Eq. (10)): "
               "a = modal amplitude of psi_n, sigma = detuning, F = force amplitude F-bar, Lambda = hard-excitation "
-              "amplitude\nparams: " + ", ".join(f"{k}={getattr(p, k):g}" for k in PARAM_FLAGS))
+              "amplitude\nparams: " + ", ".join(f"{k}={getattr(p, k):g}" for k in PARAM_FLAGS)
+              + f"; n_modes={ns.n_modes}, supports={ns.supports}")
     if ns.csv is not None:
         b.to_csv(ns.csv, header=header)
         print(f"wrote {ns.csv} ({int(np.isfinite(b.a).sum())} points)")

@@ -308,3 +308,86 @@ def test_physical_pipe_supports():
     assert cc.amplitude_scale(1) == pytest.approx(si["L"] * abs(mode_shape(1, 0.5, 0, "clamped-clamped")), rel=1e-12)
     with pytest.raises(ValueError, match="supports"):
         PhysicalPipe(**si, supports="clamped")
+
+
+def test_maps_on_clamped_ends_agree_by_both_methods():
+    from fracpipe import maps
+
+    grid = dict(x=("sigma", np.linspace(-0.1, 0.5, 5)), y=("F", [50.0, 150.0]), params=Params(),
+                supports="clamped-clamped")
+    mms = maps.stable_count("primary", **grid)
+    exact = maps.stable_count("primary", method="hb", **grid)
+    assert mms.fixed["supports"] == "clamped-clamped"
+    assert np.array_equal(mms.count, exact.count) and not exact.undetermined.any()
+
+
+def test_cli_supports():
+    import subprocess
+    import sys
+
+    args = [sys.executable, "-m", "fracpipe", "curve", "primary", "--from", "0", "--to", "0.4", "--n", "3",
+            "--F", "150", "--supports", "clamped-clamped"]
+    ok = subprocess.run(args, capture_output=True, text=True)
+    assert ok.returncode == 0, ok.stderr
+    assert "supports=clamped-clamped" in ok.stdout
+    # the same curve as the library's
+    a = float(ok.stdout.splitlines()[3].split(",")[2])
+    ref = primary(Model(Params(), 2, supports="clamped-clamped")).amplitudes(0.0, 150.0)
+    assert a == pytest.approx(float(np.max(ref)), rel=1e-9)
+    bad = subprocess.run(args + ["--convention", "paper"], capture_output=True, text=True)
+    assert bad.returncode == 2 and "pinned ends" in bad.stderr
+
+
+@pytest.mark.parametrize("supports", SUPPORTS)
+def test_the_cubic_is_one_trilinear_form(supports):
+    """Every evaluation of the cubic (on pinned ends the separable one of Eqs. (18), (20)) is the
+    symmetric trilinear form T with T(ψ, ψ, ψ) = f(ψ); the Wirtinger derivatives of its harmonic
+    against central differences; its tangent against differences of the force."""
+    S = Model(Params(), 3, supports=supports).stretching
+    rng = np.random.default_rng(0)
+    z = rng.normal(size=(4, 3)) + 1j * rng.normal(size=(4, 3))
+    phi = rng.normal(size=3) + 1j * rng.normal(size=3)
+    psi = rng.normal(size=(4, 3))
+    T = S.trilinear
+    scale = np.max(np.abs(S.harmonic(z)))
+    assert np.allclose(S.force(psi), T(psi, psi, psi), rtol=1e-13, atol=0)
+    assert np.max(np.abs(S.harmonic(z) - 3 * T(z, z, np.conj(z)))) < 1e-13 * scale
+    ph = np.broadcast_to(phi, z.shape)
+    X, Sd, U = S.secondary(phi, z)
+    for got, ref in ((X, 6 * T(ph, z, np.conj(z))), (Sd, T(z, z, z)), (U, 3 * T(np.conj(ph), np.conj(ph), z))):
+        assert np.max(np.abs(got - ref)) < 1e-13 * np.max(np.abs(ref))
+    A, Bm = S.harmonic_derivatives(z)
+    h = 1e-6
+    for k in range(3):
+        e = np.zeros(3)
+        e[k] = h
+        dx = (S.harmonic(z + e) - S.harmonic(z - e)) / (2 * h)
+        dy = (S.harmonic(z + 1j * e) - S.harmonic(z - 1j * e)) / (2 * h)
+        assert np.allclose((dx - 1j * dy) / 2, A[..., :, k], rtol=1e-7, atol=1e-7 * scale)
+        assert np.allclose((dx + 1j * dy) / 2, Bm[..., :, k], rtol=1e-7, atol=1e-7 * scale)
+        df = (S.force(psi + e.real) - S.force(psi - e.real)) / (2 * h)
+        assert np.allclose(df, S.tangent(psi)[..., :, k], rtol=1e-7, atol=1e-7 * np.max(np.abs(df)))
+
+
+def test_secondary_resonances_on_clamped_ends():
+    """The superharmonic (clamped-clamped) and the 1:3 subharmonic (clamped-pinned) by the default
+    multiple scales against harmonic balance, at u = 3 and Λ₁ = 1 turned into a fixed force."""
+    import warnings
+
+    from fracpipe.mms.validity import ValidityWarning
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ValidityWarning)
+        m = Model(Params(u=3.0, alpha=0.5), 2, supports="clamped-clamped")
+        sh = superharmonic(m, F=float(superharmonic(m, Lambda=1.0).force(0.0)))
+        a_mms = float(np.max(sh.amplitudes(-0.3)))
+        hbc = sh.frequency_response((-0.3, 0.0), method="hb")
+        assert hbc.a[np.argmin(abs(hbc.x + 0.3))] == pytest.approx(a_mms, rel=0.03)
+        m = Model(Params(u=3.0, alpha=0.5), 2, supports="clamped-pinned")
+        sb = subharmonic(m, F=float(subharmonic(m, Lambda=1.0).force(2.0)))
+        lo = float(sb.frequency_folds()[0][0])
+        hbs = sb.frequency_response((lo - 0.2, lo + 1.0), method="hb")
+        assert abs(hbs.x.min() - lo) < 0.03                          # the existence bound
+        top = float(np.max(sb.amplitudes(lo + 1.0)))
+        near = abs(hbs.x - lo - 1.0) < 0.02                          # the upper of the states there
+        assert np.max(hbs.a[near]) == pytest.approx(top, rel=0.05)

@@ -198,7 +198,9 @@ def hard_harmonic(Q, S, f0, *, F=None, Lambda=None, mode=None, tol=1e-12, maxite
         i = int(np.flatnonzero(~ok)[0])
         what = "F" if fixed_force else "Lambda"
         raise ValueError(f"the hard-excitation harmonic balance did not converge at member {i} "
-                         f"({what}={amp[i]:.6g}): scaled residual {float(res[i]):.2e} > {tol:g}")
+                         f"({what}={amp[i]:.6g}): scaled residual {float(res[i]):.2e} > {tol:g} (the forced "
+                         "response at Omega folds there, e.g. next to another mode's natural frequency, "
+                         "where the secondary-resonance expansion does not apply; use method='hb')")
     return P, c
 
 
@@ -329,10 +331,5 @@ def secondary_terms(red: Reduction, S: Stretching, P):
 
     On one mode (φ = 1, P = Λ) these are 6c_2Λ², c_2Λ³ and 3c_2Λ (Eqs. (55), (60)).
     """
-    phi = np.broadcast_to(red.phi, np.shape(P))
-    pc = np.conj(phi)
-    P = np.asarray(P, complex)
-    X = 6.0 * S.trilinear(phi, P, np.conj(P))
-    Sd = S.trilinear(P, P, P)
-    U = 3.0 * S.trilinear(pc, pc, P)
+    X, Sd, U = S.secondary(red.phi, P)
     return red.project(X), red.project(Sd), red.project(U)

@@ -99,14 +99,27 @@ class Stretching:
 
     kappa: float
     B: np.ndarray
+    _K: np.ndarray = field(init=False, repr=False, compare=False, default=None)
+
+    def __post_init__(self):
+        # on pinned ends the separable form, evaluated as Eqs. (18), (20) write it
+        object.__setattr__(self, "_K", self.separable if self.diagonal else None)
 
     def force(self, psi):
         """f(ψ) for real states of shape (..., N)."""
+        if self._K is not None:
+            return psi * ((psi**2) @ self._K.T)
         Bp = psi @ self.B
         return (self.kappa * np.sum(psi * Bp, axis=-1))[..., None] * Bp
 
     def tangent(self, psi):
         """∂f/∂ψ = κ[(ψᵀBψ)B + 2(Bψ)(Bψ)ᵀ], shape (..., N, N)."""
+        K = self._K
+        if K is not None:           # 2ψ_j K_jm ψ_m + δ_jm Σ_l K_jl ψ_l²
+            Jt = 2.0 * psi[..., :, None] * K * psi[..., None, :]
+            n = K.shape[0]
+            Jt[..., np.arange(n), np.arange(n)] += (psi**2) @ K.T
+            return Jt
         Bp = psi @ self.B
         s = np.sum(psi * Bp, axis=-1)
         return self.kappa * (s[..., None, None] * self.B + 2.0 * Bp[..., :, None] * Bp[..., None, :])
@@ -120,8 +133,12 @@ class Stretching:
 
     def harmonic(self, z):
         r"""The e^{iωτ} component of f(ψ) for ψ = z e^{iωτ} + c.c. (z of shape (..., N)):
-        :math:`3T(z, z, \bar z) = \kappa[2(\bar z^TBz)Bz + (z^TBz)B\bar z]`."""
+        :math:`3T(z, z, \bar z) = \kappa[2(\bar z^TBz)Bz + (z^TBz)B\bar z]`
+        (:math:`2z_j\sum_m K_{jm}|z_m|^2 + \bar z_j\sum_m K_{jm}z_m^2` on pinned ends)."""
         z = np.asarray(z, complex)
+        K = self._K
+        if K is not None:
+            return 2 * z * ((np.abs(z) ** 2) @ K.T) + np.conj(z) * ((z**2) @ K.T)
         Bz = z @ self.B
         s1 = np.sum(np.conj(z) * Bz, axis=-1)[..., None]
         s2 = np.sum(z * Bz, axis=-1)[..., None]
@@ -129,6 +146,13 @@ class Stretching:
 
     def harmonic_derivatives(self, z):
         """Wirtinger derivatives (∂C/∂z, ∂C/∂z̄) of :meth:`harmonic`, shape (..., N, N)."""
+        K = self._K
+        if K is not None:
+            eye = np.eye(K.shape[0])
+            zj, zk = z[..., :, None], z[..., None, :]
+            A = (2 * eye * ((np.abs(z) ** 2) @ K.T)[..., :, None] + 2 * zj * K * np.conj(zk)
+                 + 2 * np.conj(zj) * K * zk)
+            return A, 2 * zj * K * zk + eye * ((z**2) @ K.T)[..., :, None]
         Bz = z @ self.B
         Bc = np.conj(Bz)
         s1 = np.sum(np.conj(z) * Bz, axis=-1)[..., None, None]
@@ -136,6 +160,21 @@ class Stretching:
         A = 2.0 * (Bz[..., :, None] * Bc[..., None, :] + Bc[..., :, None] * Bz[..., None, :]) + 2.0 * s1 * self.B
         Bm = 2.0 * Bz[..., :, None] * Bz[..., None, :] + s2 * self.B
         return self.kappa * A, self.kappa * Bm
+
+    def secondary(self, phi, P):
+        r"""The hard-excitation terms of the secondary resonances (the vectors before projection):
+        :math:`X = 6T(\phi, P, \bar P)`, :math:`S = T(P, P, P)`, :math:`U = 3T(\bar\phi, \bar\phi, P)`
+        (:func:`fracpipe.mms.modal.secondary_terms`), for P of shape (B, N) and φ of shape (N,)."""
+        P = np.asarray(P, complex)
+        phi = np.asarray(phi, complex)
+        pc = np.conj(phi)
+        K = self._K
+        if K is not None:
+            X = (2 * phi * ((np.abs(P) ** 2) @ K.T) + 2 * P * ((phi * np.conj(P)) @ K.T)
+                 + 2 * np.conj(P) * ((phi * P) @ K.T))
+            return X, P * ((P**2) @ K.T), P * (pc**2 @ K.T) + 2 * pc * ((pc * P) @ K.T)
+        ph, pcb = np.broadcast_to(phi, P.shape), np.broadcast_to(pc, P.shape)
+        return 6.0 * self.trilinear(ph, P, np.conj(P)), self.trilinear(P, P, P), 3.0 * self.trilinear(pcb, pcb, P)
 
     def restricted(self, idx) -> "Stretching":
         """The cubic of the coordinates ``idx`` alone (the others held at zero)."""
