@@ -23,8 +23,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import checks
+from .galerkin import Model, mode_shape
 from .modes import check_supports, shape
-from .params import Params, critical_velocity
+from .params import Params
 
 __all__ = ["PhysicalPipe"]
 
@@ -144,8 +145,6 @@ class PhysicalPipe:
 
     def model(self, n_modes: int = 2):
         """The :class:`~fracpipe.model.galerkin.Model` of this pipe with ``n_modes`` modes."""
-        from .galerkin import Model
-
         return Model(self.params, n_modes=n_modes, supports=self.supports)
 
     def replace(self, **changes) -> "PhysicalPipe":
@@ -166,11 +165,9 @@ class PhysicalPipe:
         return checks.real_array(u, "u") * self.speed_scale
 
     def critical_speeds(self, n_modes: int = 2):
-        """Divergence flow speeds of modes 1 … n_modes [m/s] (clamped ends: from a Galerkin model
-        of n_modes + 8 modes, converged to better than 1e-5)."""
+        """Divergence flow speeds of modes 1 … n_modes [m/s], from a Galerkin model of n_modes + 8
+        modes (exact on pinned ends; clamped: converged to better than 1e-5)."""
         n_modes = checks.integer(n_modes, "n_modes", 1, 56)
-        if self.supports == "pinned-pinned":
-            return critical_velocity(np.arange(1, n_modes + 1), self.params.gamma) * self.speed_scale
         return self.model(n_modes + 8).critical_velocities[:n_modes] * self.speed_scale
 
     def amplitude_scale(self, mode: int = 1, xi=None) -> float:
@@ -184,9 +181,7 @@ class PhysicalPipe:
                 return float(self.L * np.sqrt(2.0))
             return float(self.L * _peak(mode, self.supports))
         xi = checks.real(xi, "xi", 0.0, 1.0)
-        if self.supports == "pinned-pinned":
-            return float(self.L * abs(np.sqrt(2.0) * np.sin(mode * np.pi * xi)))
-        return float(self.L * abs(shape(mode, xi, 0, self.supports)))
+        return float(self.L * abs(mode_shape(mode, xi, 0, self.supports)))
 
     def displacement(self, a, mode: int = 1, xi=None):
         """Modal amplitude a of ψ_mode → transverse displacement amplitude [m] at ξ (default an antinode)."""

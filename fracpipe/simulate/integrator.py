@@ -235,7 +235,7 @@ def integrate(model: Model, t_end, dt, *, method="cq", F=0.0, Omega=0.0, y0=None
     A = np.max(np.abs(Y), axis=(0, 1))                      # largest |ψ_m| reached
     S = model.stretching                                     # C1 + 3κ(AᵀBA)B: c_j1 + 3Σ_m K_jm A_m² if pinned
     tangent = np.asarray(model.stiffness) + 3.0 * S.kappa * float(A @ S.B @ A) * S.B
-    w_tan = float(np.sqrt(np.max(np.diag(tangent) if model.pinned else np.linalg.eigvalsh(tangent))))
+    w_tan = float(np.sqrt(np.max(np.linalg.eigvalsh(tangent))))
     if w_tan * h > MAX_OMEGA_H:
         msg = (f"the response stiffened beyond the step: at the largest amplitude reached the tangent frequency "
                f"is {w_tan:.4g}, so omega*dt = {w_tan * h:.3g} > {MAX_OMEGA_H:g}; the result is inaccurate "
