@@ -13,6 +13,12 @@ import sys
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parent
+# One BLAS thread in every process of the run (the tests, the kernels and subprocesses they
+# start inherit it): the work is many small matrices, and with two test workers
+# (pytest-xdist, the README's command) OpenBLAS's own threads would oversubscribe the cores
+# (measured on the 2-core machine: a process 4x slower).  Results do not depend on it.
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ[_var] = "1"
 os.environ["PYTHONPATH"] = os.pathsep.join([str(ROOT)] + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep)
                                                           if p and pathlib.Path(p).resolve() != ROOT])
 if str(ROOT) not in sys.path:
@@ -26,6 +32,11 @@ def _imported_from(cwd):
     if out.returncode != 0:
         return None, out.stderr.strip().splitlines()[-1] if out.stderr.strip() else "import failed"
     return pathlib.Path(out.stdout.strip()).parents[1], None
+
+
+def pytest_configure(config):
+    from threadpoolctl import threadpool_limits
+    threadpool_limits(limits=1)          # numpy may be loaded already: limit it in this process too
 
 
 def pytest_sessionstart(session):

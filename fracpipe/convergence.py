@@ -37,15 +37,17 @@ class ModesRow:
     ----------
     n_modes : int
     peak_sigma, peak_a : float
-        The largest Ω-amplitude of ψ_1 on the primary curve and its detuning σ = Ω − ω_1.
+        The largest Ω-amplitude of ψ_1 on the primary curve and its detuning σ = Ω − ω_1,
+        located between the continuation's points (:meth:`fracpipe.hb.Branch.peak`).
     folds : tuple of float
         The detunings of the primary curve's folds, ascending.
     share : float
         The ratio of the Ω amplitudes of ψ_2 and ψ_1 at the primary peak (0 for one mode).
     super_sigma, super_a : float
-        The superharmonic peak: the 3Ω-amplitude of ψ_1 and σ = 3Ω − ω_1.
+        The superharmonic peak: the 3Ω-amplitude of ψ_1 and σ = 3Ω − ω_1 (located likewise).
     sub_bound : float
-        The 1:3 subharmonic's existence bound: the smallest σ = Ω − 3ω_1 of its branch.
+        The 1:3 subharmonic's existence bound: the smallest σ = Ω − 3ω_1 of its branch, its
+        fold states included.
     """
 
     n_modes: int
@@ -110,22 +112,22 @@ def modes_table(params, n_modes=(1, 2, 3, 4, 6, 8), *, primary=None, superharmon
         extra = {}
         if cases["primary"] is not None:
             br = _branch(model, "primary", cases["primary"])
-            a = np.array([s.amplitude(1, 1) for s in br.states])
-            i = int(np.argmax(a))
-            extra.update(peak_sigma=float(br.values[i]) - w, peak_a=float(a[i]),
+            top = br.peak(1, 1)
+            a = top.amplitude(1, 1)
+            extra.update(peak_sigma=float(top.Omega) - w, peak_a=float(a),
                          folds=tuple(sorted(float(s.Omega) - w for s in br.folds)),
-                         share=float(br.states[i].amplitude(2, 1) / a[i]) if n > 1 else 0.0)
+                         share=float(top.amplitude(2, 1) / a) if n > 1 else 0.0)
         if cases["superharmonic"] is not None:
             r = RESONANCES["superharmonic"]
             bs = _branch(model, "superharmonic", cases["superharmonic"])
-            a3 = np.array([s.amplitude(1, r.harmonic) for s in bs.states])
-            j = int(np.argmax(a3))
-            extra.update(super_sigma=float(r.sigma(bs.values[j], w)), super_a=float(a3[j]))
+            top = bs.peak(1, r.harmonic)
+            extra.update(super_sigma=float(r.sigma(top.Omega, w)), super_a=float(top.amplitude(1, r.harmonic)))
         if cases["subharmonic"] is not None:
             r = RESONANCES["subharmonic"]
             bb = _branch(model, "subharmonic", cases["subharmonic"])
             if bb is not None and bb.states:
-                extra.update(sub_bound=float(np.min(r.sigma(bb.values, w))))
+                # the fold states too: the bound is a fold, located to the corrector tolerance
+                extra.update(sub_bound=float(np.min(r.sigma(bb.ordered()[1], w))))
         rows.append(ModesRow(n, **extra))
     return rows
 

@@ -49,3 +49,41 @@ def test_code_cells_are_short(path):
     long = [(i, n) for i, c in _code_cells(path)
             if (n := len("".join(c["source"]).splitlines())) > CELL_LINES]
     assert not long, f"{path.name}: cells longer than {CELL_LINES} lines (cell, lines): {long}"
+
+
+def _glued_numbers(path):
+    out = []
+    for i, c in _code_cells(path):
+        for o in c.get("outputs", []):
+            text = o.get("data", {}).get("application/papermill.record/text/plain")
+            if text is None:
+                continue
+            text = "".join(text) if isinstance(text, list) else text
+            try:
+                out.append((i, text, float(text)))
+            except ValueError:
+                pass
+    return out
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
+def test_glued_numbers_carry_no_rounding_noise(path):
+    # nbval compares a glued number as text: its last digits must not be the rounding noise
+    # of a long computation, which differs between machines (fracpipe.figures.prose.glue)
+    from fracpipe.figures.prose import DIGITS, number
+    noisy = [(i, t) for i, t, v in _glued_numbers(path) if number(v, DIGITS) != v]
+    assert not noisy, f"{path.name}: glued numbers with more than {DIGITS} digits (cell, value): {noisy}"
+
+
+def test_glue_rounds_numbers_only():
+    from fracpipe.figures.prose import number
+    assert number(0.36969634952529473) == 0.369696
+    assert number(-12.719587626562578) == -12.7196
+    assert number(3.4987617162059115e-7) == 3.49876e-7
+    assert number(2.0884245572935445, 3) == 2.09
+    for bad in ("1", None, True, 1 + 2j):
+        with pytest.raises(ValueError, match="value"):
+            number(bad)
+    for bad in (0, 18, 2.5, True):
+        with pytest.raises(ValueError, match="digits"):
+            number(1.0, bad)

@@ -89,7 +89,9 @@ def test_growth_rate_and_verdicts_against_time_integration():
     t, d = _deviation(upper, 14.0, 5e-4, np.array([1e-4, 0.0]))
     assert d[-1] < 1e-3 and np.max(d[t > 7.0]) < 2e-4
     # alpha = 0.6: the Caputo start leaves an algebraic transient, but the verdicts hold: the
-    # run started on the saddle leaves it, the one started on the stable state stays near it
+    # run started on the saddle leaves it, the one started on the stable state stays near it.
+    # Which way it leaves the saddle (down to the harmonic response, a = 0, or up to the stable
+    # subharmonic, a = 6.86) is decided by rounding, and differs between machines (seen: both)
     lower, upper = _pair(0.6)
     for st, leaves in ((lower, True), (upper, False)):
         y0, v0 = st.initial_state()
@@ -98,7 +100,7 @@ def test_growth_rate_and_verdicts_against_time_integration():
         last = r.t > 60.0 - 6 * np.pi / w                    # the last three periods of Omega/3
         a_end = 2 * abs(np.mean(r.y[last, 0, 0] * np.exp(-1j * w * r.t[last])))
         a = st.amplitude(1, 1)
-        assert (a_end < 0.5 * a) if leaves else (abs(a_end - a) < 0.01 * a), (a, a_end)
+        assert (abs(a_end - a) > 0.5 * a) if leaves else (abs(a_end - a) < 0.01 * a), (a, a_end)
 
 
 def _middle(states):

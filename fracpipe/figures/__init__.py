@@ -8,8 +8,11 @@ conclusions
     The paper's ten conclusions, each checked on the computed figures.
 style
     One place for the look of every figure.
+prose
+    :func:`~fracpipe.figures.prose.glue`: the numbers the chapters glue, rounded to the digits
+    the regression compares.
 """
-from . import style
+from . import prose, style
 from .paper import FIGURES, FigureResult, FigureSpec, paper_figure
 
 __all__ = ["paper_figure", "FIGURES", "FigureResult", "FigureSpec", "style"]

@@ -87,6 +87,61 @@ class Branch:
                     piece.append(p)
         return out, np.array(vals), np.array(piece, int)
 
+    def peak(self, mode=1, harmonic=1):
+        """The state of largest amplitude of ``harmonic`` of ``mode`` on the branch, located
+        between the continuation's points (a branch in Ω or F̄).
+
+        The largest amplitude among the points depends on where the continuation stepped, which
+        rounding can change from one machine to another.  Here the amplitude is maximised over the
+        parameter on each of the two intervals beside that point (Brent's method, each value a
+        Newton solve at that parameter; consecutive states are never separated by a fold, so the
+        amplitude is single-valued on each), to 1e-10 in the parameter.  A maximum at an end of
+        the branch or at a fold is returned as it is.
+
+        Returns
+        -------
+        PeriodicState
+            Its own Floquet verdict when the branch has them.
+        """
+        from scipy.optimize import minimize_scalar
+        if self.param not in ("Omega", "F"):
+            raise ValueError(f"peak takes a branch in Omega or F, not in {self.param!r}")
+        mode = checks.integer(mode, "mode", 1, self.states[0].model.n_modes if self.states else 1)
+        harmonic = checks.integer(harmonic, "harmonic", 0, 10_000)
+        sts, v, piece = self.ordered()
+        if not sts:
+            raise ValueError("the branch is empty: it has no peak")
+        amp = np.array([s.amplitude(mode, harmonic) for s in sts])
+        i = int(np.argmax(amp))
+        best, best_a = sts[i], float(amp[i])
+        folds = {id(f) for f in self.folds}
+        if id(sts[i]) in folds:
+            return best
+        for j in (i - 1, i + 1):
+            if not (0 <= j < len(sts)) or piece[j] != piece[i] or v[j] == v[i]:
+                continue
+            a, b = (sts[j], sts[i]) if j < i else (sts[i], sts[j])
+            lo, hi = sorted((v[i], v[j]))
+            found = {}
+
+            def neg(p, a=a, b=b, found=found):
+                st = _land(a, b, float(p), self.param, stability=False)
+                if st is None:
+                    return np.inf
+                found[float(p)] = st
+                return -st.amplitude(mode, harmonic)
+
+            r = minimize_scalar(neg, bounds=(lo, hi), method="bounded",
+                                options={"xatol": 1e-10 * max(1.0, abs(v[i]))})
+            st = found.get(float(r.x))
+            if st is not None and -r.fun > best_a:
+                best, best_a = st, float(-r.fun)
+        if best is not sts[i] and "floquet" in sts[i].__dict__:
+            from .stability import floquet
+            best.__dict__["floquet"] = floquet(best, sts[i].__dict__["floquet"]
+                                               if sts[i].n_harmonics == best.n_harmonics else None)
+        return best
+
     def curve(self, mode=1, harmonic=1, x=None, name=None) -> ResponseCurve:
         """The amplitude of ``harmonic`` of ``mode`` along the branch as a ResponseCurve.
 
@@ -178,11 +233,11 @@ class _Problem:
         return st
 
 
-def _land(a: PeriodicState, b: PeriodicState, value, param="Omega"):
+def _land(a: PeriodicState, b: PeriodicState, value, param="Omega", stability=True):
     """The state at ``param`` = ``value`` (``"Omega"`` or ``"F"``) on the branch between the
     consecutive states ``a`` and ``b``: Newton's method at that value from the linear
     interpolation (in the larger H of the two), with its own Floquet exponents (warm-started
-    from the nearer state); None if Newton's method fails or lands farther from the
+    from the nearer state) unless ``stability`` is False; None if Newton's method fails or lands farther from the
     interpolation than the two states are apart."""
     from .stability import floquet
     Ha = max(a.n_harmonics, b.n_harmonics)
@@ -200,7 +255,7 @@ def _land(a: PeriodicState, b: PeriodicState, value, param="Omega"):
         return None
     st = PeriodicState(a.model, float(F), float(Omega), a.period, x, Ha, float(rr))
     near = a if frac <= 0.5 else b
-    if "floquet" in near.__dict__:         # the branch has its verdicts: this state gets its own now
+    if stability and "floquet" in near.__dict__:         # the branch has its verdicts: this state gets its own now
         warm = near.__dict__["floquet"] if near.n_harmonics == Ha else None
         st.__dict__["floquet"] = floquet(st, warm)
     return st                              # (otherwise when it is first asked for, like its neighbours)

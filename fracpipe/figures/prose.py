@@ -1,0 +1,42 @@
+"""The numbers the chapters glue into their prose, rounded to the digits the regression compares.
+
+A glued value is stored in the notebook with its full ``repr`` and nbval compares it as text.
+A float of a long computation (a continuation, a time integration) carries rounding noise
+in its last digits that differs between machines (another BLAS kernel, another CPU), so the
+chapters glue every number through :func:`glue`, which keeps :data:`DIGITS` significant
+digits: more than any chapter prints, and far above that noise (about 1e-10 relative).
+"""
+from __future__ import annotations
+
+import numbers
+
+import numpy as np
+
+__all__ = ["DIGITS", "number", "glue"]
+
+#: significant digits of a glued number
+DIGITS = 6
+
+
+def number(value, digits=DIGITS):
+    """``value`` (a real number) rounded to ``digits`` significant digits, as a Python float.
+
+    Raises
+    ------
+    ValueError
+        ``value`` is not a real number, or ``digits`` is not an integer 1 … 17.
+    """
+    if isinstance(digits, bool) or not isinstance(digits, numbers.Integral) or not 1 <= digits <= 17:
+        raise ValueError(f"digits must be an integer 1 … 17, got {digits!r}")
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise ValueError(f"value must be a real number, got {type(value).__name__}")
+    return float(f"{float(value):.{int(digits)}g}")
+
+
+def glue(name, value, display=False):
+    """:func:`myst_nb.glue` with real numbers rounded by :func:`number` (figures, integers,
+    booleans and text pass unchanged)."""
+    from myst_nb import glue as _glue
+    if isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_, numbers.Integral)):
+        value = number(value)
+    return _glue(name, value, display=display)
