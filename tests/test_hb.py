@@ -261,3 +261,26 @@ def test_curves_have_one_public_route():
     new = primary(m).frequency_response(100.0, (-0.2, 0.1), method="hb")
     br = hb.frequency_branch(m, 100.0, (-0.2, 0.1))
     np.testing.assert_array_equal(hb.curve(br, "primary", 1, "sigma").a, new.a)
+
+
+def test_branch_peak_does_not_depend_on_where_the_continuation_stepped():
+    # the largest amplitude among the points moves with the step; the located peak does not:
+    # two step sizes give one peak, and the amplitude falls off on both sides of it
+    m = Model(Params(alpha=0.3, u=2.0), n_modes=2)
+    w = float(m.omega[0])
+    peaks, discrete = [], []
+    for ds_max in (1 / 20, 1 / 60):
+        br = hb.frequency_branch(m, 150.0, (-0.4, 0.25), ds_max=ds_max, stability=False)
+        top = br.peak()
+        a = np.array([s.amplitude(1, 1) for s in br.states])
+        assert top.amplitude(1, 1) >= a.max()
+        peaks.append((top.Omega - w, top.amplitude(1, 1)))
+        discrete.append((br.values[np.argmax(a)] - w, a.max()))
+    assert abs(discrete[0][0] - discrete[1][0]) > 5e-5          # the points' maximum moved (1.1e-4)
+    assert peaks[0][0] == pytest.approx(peaks[1][0], abs=1e-7)
+    assert peaks[0][1] == pytest.approx(peaks[1][1], rel=1e-10)
+    for h in (-1e-4, 1e-4):
+        side = [s for s in hb.states_at(br, w + peaks[0][0] + h) if s is not None]
+        assert side and max(s.amplitude(1, 1) for s in side) < peaks[0][1]
+    with pytest.raises(ValueError, match="mode"):
+        br.peak(mode=3)
