@@ -36,7 +36,10 @@ def number(value, digits=DIGITS):
 def glue(name, value, display=False):
     """:func:`myst_nb.glue` with real numbers rounded by :func:`number` (figures, integers,
     booleans and text pass unchanged)."""
-    from myst_nb import glue as _glue
+    try:
+        import myst_nb
+    except ImportError as e:                     # the book's dependency, not the package's
+        raise ImportError("fracpipe.figures.prose.glue needs myst-nb: pip install 'fracpipe[notebook]'") from e
     if isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_, numbers.Integral)):
         value = number(value)
-    return _glue(name, value, display=display)
+    return myst_nb.glue(name, value, display=display)
