@@ -11,6 +11,11 @@ Everything is measured here, in one process, one after the other; nothing is ext
   at the default step (1/60, more points); the simulation ratio uses that one.
 * ``hb_point_us``: ``hb_curve_2mode_s`` per point of that curve, in µs: the cost of one
   continuation point with its certified Floquet verdict.
+* ``floquet_point_us`` and ``floquet_kernel_speedup``: the certified Floquet analysis of every
+  state of that curve, warm-started from the previous one as the continuation does, with the
+  compiled kernels (``fracpipe.hb.compiled``, the default) and with the NumPy reference
+  (``kernel="numpy"``), alternately in one run (best of 3 each): the cost per state with the
+  kernels, and the ratio numpy / compiled.
 * ``speedup_vs_simulation``: every *stable* state of that curve (time integration cannot hold
   an unstable one) computed again by the fast Caputo integrator, each run started on the HB
   state itself (the most favourable start) and measured after the settling time.  The settling
@@ -78,6 +83,25 @@ def bench_simulation(model, curve, t_hb):
     return t_sim / t_hb, dict(settle=settle, steps=steps, n=len(states), t_sim=round(t_sim, 2),
                               target=TARGET, calibration_error=float(f"{reached:.3g}"),
                               max_err=float(f"{err.max():.3g}"), median_err=float(f"{np.median(err):.3g}"))
+
+
+def bench_floquet(curve):
+    """The Floquet analysis of every state of ``curve``, warm-started along it, per kernel."""
+    states = curve.source.states
+
+    def run(kernel):
+        prev = None
+        for st in states:
+            prev = hb.floquet(st, prev, kernel=kernel)
+        return prev
+
+    times = {"numba": float("inf"), "numpy": float("inf")}
+    for _ in range(3):
+        for k in times:
+            times[k] = min(times[k], best_of(run, k)[1])
+    print(f"Floquet analysis of the {len(states)} states: compiled kernels {times['numba']:.3f} s, "
+          f"NumPy reference {times['numpy']:.3f} s", flush=True)
+    return times["numba"] / len(states) * 1e6, times["numpy"] / times["numba"]
 
 
 def bench_pyharm():
@@ -152,12 +176,14 @@ def main():
               f"{', '.join(f'{x:.5f}' for x in np.sort(c.folds_x))}, H up to {H}: {t:.3f} s "
               f"({t / len(c.x) * 1e3:.2f} ms per point, stability included)", flush=True)
     assert len(coarse.x) >= 300 and len(coarse.folds_x) == 2
+    fl_us, fl_speed = bench_floquet(coarse)
     speed_sim, sim = bench_simulation(m2, curve, t_hb)
     speed_ph, ph = bench_pyharm()
     print(f"speedup vs simulation {speed_sim:.0f}; per point vs pyHarm {speed_ph:.1f}")
     print(json.dumps({"hb_curve_2mode_s": round(t_coarse, 3), "hb_curve_points": len(coarse.x),
                       "hb_point_us": round(t_coarse / len(coarse.x) * 1e6, 1),
                       "hb_curve_default_step_s": round(t_hb, 3), "hb_curve_default_step_points": len(curve.x),
+                      "floquet_point_us": round(fl_us, 1), "floquet_kernel_speedup": float(f"{fl_speed:.3g}"),
                       "speedup_vs_simulation": float(f"{speed_sim:.3g}"),
                       "speedup_vs_pyharm": float(f"{speed_ph:.3g}"),
                       "simulation": sim, "pyharm": {k: (float(f"{v:.4g}") if isinstance(v, float) else v)

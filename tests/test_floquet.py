@@ -132,8 +132,8 @@ def test_primary_branches_no_repeated_exponent_and_exactly_the_middle_unstable(a
 
 def _brute_count(state):
     """Roots of det T with Re > eps in the certificate's rectangle, by the phase of det T at
-    80 000 points of the contour (no quadrature, no deflation)."""
-    P = stability._hill(state)
+    80 000 points of the contour (no quadrature, no deflation), with the NumPy reference of T."""
+    P = stability._hill(state, "numpy")
     rho = stability._rho(P)
     eps = 0.5 * stability.MARGIN * (1 + P.w)
     c = stability._place(P, state.floquet._track[1])
@@ -197,3 +197,47 @@ def test_floquet_checks_its_input():
     lower, _ = _pair(1.0)
     with pytest.raises(ValueError, match="previous"):
         hb.floquet(lower, previous=3)
+
+
+def test_compiled_kernels_agree_with_the_numpy_reference():
+    # fracpipe.hb.compiled against the NumPy path it replaces: T and T' (on and off the
+    # imaginary axis, where s^alpha has its own rule), the certificate's integrand and phase,
+    # and every verdict and exponent of a two-mode curve and of the subharmonic pair
+    from fracpipe.hb import compiled
+    c = primary(Model(Params(alpha=0.3), n_modes=2)).frequency_response(150.0, (-0.4, 0.25), method="hb",
+                                                                        ds_max=1 / 20)
+    st = c.source.states[len(c.x) // 2]
+    P = stability._hill(st, "numpy")
+    lam = np.array([0.3 + 0.7j, -0.2 + 2.1j, 0.0 + 0.5j, 0.0 - 0.5j, 1e-9 + 3j, 0.0])
+    T, dT = P.T(lam)
+    Tc, dTc = compiled.hill_matrices(lam, *P.args)
+    assert np.max(np.abs(Tc - T)) <= 1e-14 * np.max(np.abs(T))
+    fin = np.isfinite(dT)
+    assert np.array_equal(fin, np.isfinite(dTc)) and np.max(np.abs(dTc[fin] - dT[fin])) <= 1e-14 * np.max(np.abs(T))
+    z = np.array([0.01 + 0.2j, 0.5 - 0.3j, 2.0 + 1.0j])
+    known = np.array([0.1 + 0.1j])
+    g, ok = compiled.dlogdet(z, known, *P.args)
+    Tz, dTz = P.T(z)
+    ref = np.trace(np.linalg.solve(Tz, dTz), axis1=1, axis2=2) - 1.0 / (z - known[0])
+    assert ok and np.max(np.abs(g - ref) / np.abs(ref)) < 1e-12
+    assert np.max(np.abs(compiled.phase(z, *P.args) - np.linalg.slogdet(Tz)[0])) < 1e-12
+
+    def match(a, b):
+        b = list(b)
+        worst = 0.0
+        for x in a:
+            j = int(np.argmin([abs(x - y) for y in b]))
+            worst = max(worst, abs(x - b.pop(j)) / (1 + abs(x)))
+        return worst
+
+    # both warm-started from the same previous result (the reference's), as on a continuation:
+    # from different starts Newton's method stops anywhere within its tolerance (1e-8 steps)
+    states = list(c.source.states) + list(c.source.folds) + list(_pair(0.6))
+    prev = None
+    for s in states:
+        a, b = (stability.floquet(s, prev, kernel=k) for k in ("numpy", "numba"))
+        assert (a.stable, a.unstable, a.exponents.size) == (b.stable, b.unstable, b.exponents.size)
+        assert match(a.exponents, b.exponents) < 1e-12
+        prev = a if s in c.source.states else prev
+    with pytest.raises(ValueError, match="kernel"):
+        stability.floquet(st, kernel="fortran")

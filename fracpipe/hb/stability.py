@@ -54,8 +54,12 @@ from functools import cached_property
 
 import numpy as np
 
-__all__ = ["Floquet", "floquet", "MARGIN"]
+from . import compiled
 
+__all__ = ["Floquet", "floquet", "MARGIN", "KERNELS"]
+
+#: where the Hill problem is evaluated (:func:`floquet`)
+KERNELS = ("numba", "numpy")
 #: an exponent with |Re λ| below this (relative to 1 + w) leaves the verdict undetermined
 MARGIN = 1e-8
 #: linearisation heights across the strip
@@ -113,6 +117,7 @@ class _Hill:
     J: np.ndarray          # the constant coupling Ĵ_{k−l}, (n, n)
     model: object
     N: int
+    kernel: str = "numba"  # the compiled kernels (fracpipe.hb.compiled) or "numpy", the reference
 
     @property
     def n(self):
@@ -121,6 +126,15 @@ class _Hill:
     @cached_property
     def index(self):
         return _block_index(self.k.size, self.N)
+
+    @cached_property
+    def args(self):
+        """What the compiled kernels take: (k, w, Ĵ, I, G, C1, C3, α)."""
+        I, C1, C3 = self.model._matrices
+        # writable copies: one compiled signature whatever the flags of the model's arrays
+        return (np.array(self.k, np.int64), float(self.w), np.array(self.J, complex), np.array(I, float),
+                np.array(self.model.gyro, float), np.array(C1, float), np.array(C3, float),
+                float(self.model.params.alpha))
 
 
     def Q(self, s):
@@ -149,7 +163,7 @@ def _block_index(K, N):
     return (b * N + i).ravel(), (b * N + j).ravel()
 
 
-def _hill(state) -> _Hill:
+def _hill(state, kernel="numba") -> _Hill:
     """The Hill problem of ``state``: harmonics, coupling, truncation (module text, step 1)."""
     model = state.model
     sysm = state.system
@@ -173,7 +187,7 @@ def _hill(state) -> _Hill:
     inside = np.abs(d) <= 2 * H
     Jb = np.where(inside[:, :, None, None], Jm[np.clip(d + 2 * H, 0, 4 * H)], 0.0)
     Jb = Jb.transpose(0, 2, 1, 3).reshape(k.size * N, k.size * N)
-    return _Hill(k=k, w=float(w), height=float(2 * w if odd else w), J=Jb, model=model, N=N)
+    return _Hill(k=k, w=float(w), height=float(2 * w if odd else w), J=Jb, model=model, N=N, kernel=kernel)
 
 
 # ---------------------------------------------------------------------- search and refinement
@@ -184,6 +198,11 @@ def _refine(P: _Hill, lams, V, newton_steps):
     V = np.array(V, complex)
     if lams.size == 0:
         return lams, V, np.zeros(0, bool)
+    if P.kernel == "numba":
+        out, V1, done, ok = compiled.refine(lams, np.ascontiguousarray(V), *P.args, int(newton_steps))
+        if ok:
+            return out, V1, done
+        # an exactly singular T: the reference path handles it (least squares)
     C = V / np.linalg.norm(V, axis=0)
     V = C.copy()
     done = np.zeros(lams.size, bool)
@@ -316,6 +335,8 @@ def _rho(P: _Hill):
 
 def _phase(P: _Hill, z):
     """exp(i arg det T(z)) for each z (log-determinant, no overflow)."""
+    if P.kernel == "numba":
+        return compiled.phase(np.ascontiguousarray(z, complex), *P.args)
     sign, _ = np.linalg.slogdet(P.T(z, derivative=False))
     return sign
 
@@ -343,14 +364,19 @@ def _dlogdet(P: _Hill, za, zb, known):
     Kronrod estimate and its difference from the Gauss one."""
     mid, half = 0.5 * (za + zb), 0.5 * (zb - za)
     z = (mid[:, None] + half[:, None] * _GK_X[None]).ravel()
-    T, dT = P.T(z)
-    with np.errstate(all="ignore"):
-        try:
-            g = np.trace(np.linalg.solve(T, dT), axis1=1, axis2=2)
-        except np.linalg.LinAlgError:
-            nan = np.full(za.shape, np.nan + 0j)
+    nan = np.full(za.shape, np.nan + 0j)
+    if P.kernel == "numba":
+        g, ok = compiled.dlogdet(z, np.ascontiguousarray(known, complex), *P.args)
+        if not ok:
             return nan, nan
-        g = g - np.sum(1.0 / (z[:, None] - known[None, :]), axis=1)
+    else:
+        T, dT = P.T(z)
+        with np.errstate(all="ignore"):
+            try:
+                g = np.trace(np.linalg.solve(T, dT), axis1=1, axis2=2)
+            except np.linalg.LinAlgError:
+                return nan, nan
+            g = g - np.sum(1.0 / (z[:, None] - known[None, :]), axis=1)
     g = g.reshape(za.size, _GK_X.size)
     k, gg = half * (g @ _GK_WK), half * (g @ _GK_WG)
     return k, k - gg
@@ -461,7 +487,7 @@ def _verdict(P, lams, count, why, margin):
     return count == 0, ""
 
 
-def floquet(state, previous=None, newton_steps=30) -> Floquet:
+def floquet(state, previous=None, newton_steps=30, kernel="numba") -> Floquet:
     """The Floquet exponents of ``state`` (a :class:`~fracpipe.hb.solve.PeriodicState`) and a
     certified verdict (module text).
 
@@ -474,6 +500,10 @@ def floquet(state, previous=None, newton_steps=30) -> Floquet:
         certificate counts, or when they do not all converge.
     newton_steps : int
         Newton iterations per root.
+    kernel : {"numba", "numpy"}
+        Where T(λ), the Newton iterations and the certificate's integrand are evaluated: the
+        compiled kernels of :mod:`fracpipe.hb.compiled` (the default) or NumPy, the reference.
+        The two agree to rounding (tested to 1e-12); the global search is NumPy in both.
 
     Returns
     -------
@@ -486,7 +516,9 @@ def floquet(state, previous=None, newton_steps=30) -> Floquet:
     if previous is not None and not isinstance(previous, Floquet):
         raise ValueError(f"previous must be a fracpipe.hb.Floquet or None, got {type(previous).__name__}")
     newton_steps = checks.integer(newton_steps, "newton_steps", 1, 1000)
-    P = _hill(state)
+    if kernel not in KERNELS:
+        raise ValueError(f"kernel must be one of {', '.join(map(repr, KERNELS))}, got {checks.show(kernel)}")
+    P = _hill(state, kernel)
     rho = _rho(P)
     margin = MARGIN * (1.0 + P.w)
     eps = 0.5 * margin
