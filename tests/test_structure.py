@@ -10,9 +10,12 @@ from fracpipe import Model, Params
 ROOT = Path(__file__).resolve().parents[1]
 PKG = ROOT / "fracpipe"
 
-#: where the fractional damping may meet s^alpha: the operator itself, and the independent
-#: references (the symbolic derivation, the time integrators' convolution weights)
-Q_HOME = {"model/galerkin.py", "model/fractional.py", "mms/symbolic.py", "simulate/cq.py", "simulate/gl.py"}
+#: where the fractional damping may meet s^alpha: the operator itself, the independent
+#: references (the symbolic derivation, the time integrators' convolution weights), and the
+#: compiled copy of Q(s) for the Floquet kernels, checked entry by entry against
+#: Model.dynamic_stiffness (tests/test_floquet.py::test_compiled_kernels_agree_with_the_numpy_reference)
+Q_HOME = {"model/galerkin.py", "model/fractional.py", "mms/symbolic.py", "simulate/cq.py", "simulate/gl.py",
+          "hb/compiled.py"}
 
 
 def test_dynamic_stiffness_is_the_only_place_that_forms_Q():
