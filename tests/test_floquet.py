@@ -241,3 +241,9 @@ def test_compiled_kernels_agree_with_the_numpy_reference():
         prev = a if s in c.source.states else prev
     with pytest.raises(ValueError, match="kernel"):
         stability.floquet(st, kernel="fortran")
+    # a larger Hill problem (four modes) takes the NumPy path, where LAPACK is faster
+    m4 = Model(Params(alpha=0.3), n_modes=4)
+    s4 = hb.solve(m4, 150.0, float(m4.omega[0]) - 0.3)
+    assert stability._hill(s4, "numba").n > stability.COMPILED_MAX_N
+    assert stability._hill(s4, "numba").kernel == "numpy" and P.kernel == "numpy"
+    assert stability._hill(st, "numba").kernel == "numba"

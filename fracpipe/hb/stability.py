@@ -60,6 +60,10 @@ __all__ = ["Floquet", "floquet", "MARGIN", "KERNELS"]
 
 #: where the Hill problem is evaluated (:func:`floquet`)
 KERNELS = ("numba", "numpy")
+#: the compiled kernels' own LU beats LAPACK (through NumPy) up to about this many unknowns
+#: n = N·K of the Hill problem (measured: 0.73 against 1.25 ms at n = 18, 4.2 against 3.0 ms
+#: at n = 34, 2.0 against 0.35 s at n = 282); larger problems take the NumPy path
+COMPILED_MAX_N = 32
 #: an exponent with |Re λ| below this (relative to 1 + w) leaves the verdict undetermined
 MARGIN = 1e-8
 #: linearisation heights across the strip
@@ -187,6 +191,8 @@ def _hill(state, kernel="numba") -> _Hill:
     inside = np.abs(d) <= 2 * H
     Jb = np.where(inside[:, :, None, None], Jm[np.clip(d + 2 * H, 0, 4 * H)], 0.0)
     Jb = Jb.transpose(0, 2, 1, 3).reshape(k.size * N, k.size * N)
+    if k.size * N > COMPILED_MAX_N:
+        kernel = "numpy"
     return _Hill(k=k, w=float(w), height=float(2 * w if odd else w), J=Jb, model=model, N=N, kernel=kernel)
 
 
@@ -503,7 +509,9 @@ def floquet(state, previous=None, newton_steps=30, kernel="numba") -> Floquet:
     kernel : {"numba", "numpy"}
         Where T(λ), the Newton iterations and the certificate's integrand are evaluated: the
         compiled kernels of :mod:`fracpipe.hb.compiled` (the default) or NumPy, the reference.
-        The two agree to rounding (tested to 1e-12); the global search is NumPy in both.
+        The two agree to rounding (tested to 1e-12); the global search is NumPy in both, and
+        a Hill problem of more than :data:`COMPILED_MAX_N` unknowns (several modes) takes the
+        NumPy path either way, where LAPACK is faster.
 
     Returns
     -------
