@@ -237,8 +237,8 @@ def _land(a: PeriodicState, b: PeriodicState, value, param="Omega", stability=Tr
     """The state at ``param`` = ``value`` (``"Omega"`` or ``"F"``) on the branch between the
     consecutive states ``a`` and ``b``: Newton's method at that value from the linear
     interpolation (in the larger H of the two), with its own Floquet exponents (warm-started
-    from the nearer state) unless ``stability`` is False; None if Newton's method fails or lands farther from the
-    interpolation than the two states are apart."""
+    from the nearer state) unless ``stability`` is False; None if Newton's method fails or
+    lands farther from the interpolation than the two states are apart."""
     from .stability import floquet
     Ha = max(a.n_harmonics, b.n_harmonics)
     big = HBSystem(a.model, a.period, Ha)
@@ -255,7 +255,7 @@ def _land(a: PeriodicState, b: PeriodicState, value, param="Omega", stability=Tr
         return None
     st = PeriodicState(a.model, float(F), float(Omega), a.period, x, Ha, float(rr))
     near = a if frac <= 0.5 else b
-    if stability and "floquet" in near.__dict__:         # the branch has its verdicts: this state gets its own now
+    if stability and "floquet" in near.__dict__:   # the branch has its verdicts: this state gets its own
         warm = near.__dict__["floquet"] if near.n_harmonics == Ha else None
         st.__dict__["floquet"] = floquet(st, warm)
     return st                              # (otherwise when it is first asked for, like its neighbours)

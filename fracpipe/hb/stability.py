@@ -56,7 +56,7 @@ import numpy as np
 
 from . import compiled
 
-__all__ = ["Floquet", "floquet", "MARGIN", "KERNELS"]
+__all__ = ["Floquet", "floquet", "MARGIN", "KERNELS", "COMPILED_MAX_N"]
 
 #: where the Hill problem is evaluated (:func:`floquet`)
 KERNELS = ("numba", "numpy")
@@ -524,7 +524,7 @@ def floquet(state, previous=None, newton_steps=30, kernel="numba") -> Floquet:
     if previous is not None and not isinstance(previous, Floquet):
         raise ValueError(f"previous must be a fracpipe.hb.Floquet or None, got {type(previous).__name__}")
     newton_steps = checks.integer(newton_steps, "newton_steps", 1, 1000)
-    if kernel not in KERNELS:
+    if not isinstance(kernel, str) or kernel not in KERNELS:
         raise ValueError(f"kernel must be one of {', '.join(map(repr, KERNELS))}, got {checks.show(kernel)}")
     P = _hill(state, kernel)
     rho = _rho(P)
