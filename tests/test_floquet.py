@@ -208,6 +208,9 @@ def test_compiled_kernels_agree_with_the_numpy_reference():
                                                                         ds_max=1 / 20)
     st = c.source.states[len(c.x) // 2]
     P = stability._hill(st, "numpy")
+    Pc = stability._hill(st, "numba")          # the coupling from the compiled DFT, not the FFT
+    assert Pc.kernel == "numba" and np.array_equal(Pc.k, P.k)
+    assert np.max(np.abs(Pc.J - P.J)) <= 1e-13 * np.max(np.abs(P.J))
     lam = np.array([0.3 + 0.7j, -0.2 + 2.1j, 0.0 + 0.5j, 0.0 - 0.5j, 1e-9 + 3j, 0.0])
     T, dT = P.T(lam)
     Tc, dTc = compiled.hill_matrices(lam, *P.args)

@@ -284,3 +284,30 @@ def test_branch_peak_does_not_depend_on_where_the_continuation_stepped():
         assert side and max(s.amplitude(1, 1) for s in side) < peaks[0][1]
     with pytest.raises(ValueError, match="mode"):
         br.peak(mode=3)
+
+
+@pytest.mark.parametrize("n_modes, period, H, supports", [(1, 1, 7, "pinned-pinned"), (2, 1, 9, "pinned-pinned"),
+                                                        (2, 3, 11, "pinned-pinned"), (3, 1, 8, "clamped-pinned")])
+def test_compiled_residual_agrees_with_the_numpy_reference(n_modes, period, H, supports):
+    # fracpipe.hb.compiled.hb_evaluate against HBSystem's NumPy path, at a random state: the
+    # residual, its Jacobian, dR/dOmega and the scale, to 1e-12 of their size; and the Jacobian
+    # and dR/dOmega against central differences of the compiled residual (an independent check)
+    from fracpipe.hb.residual import HBSystem
+    model = Model(Params(alpha=0.37, u=2.0), n_modes=n_modes, supports=supports)
+    ref, fast = HBSystem(model, period, H, "numpy"), HBSystem(model, period, H)
+    x = np.random.default_rng(7).standard_normal(ref.size)
+    Omega, F = 1.3 * float(model.omega[0]) * period, 150.0
+    for a, b in zip(ref.evaluate_all(x, Omega, F), fast.evaluate_all(x, Omega, F)):
+        a, b = np.asarray(a), np.asarray(b)
+        assert a.shape == b.shape and np.max(np.abs(a - b)) <= 1e-12 * max(np.max(np.abs(a)), 1e-300)
+    R, J, scale = fast.evaluate(x, Omega, F, jacobian=False)
+    assert J is None and np.array_equal(R, fast.evaluate_all(x, Omega, F)[0])
+    _, J, RO, _ = fast.evaluate_all(x, Omega, F)
+    h = 1e-6
+    Jfd = np.stack([(fast.evaluate(x + h * e, Omega, F, False)[0] - fast.evaluate(x - h * e, Omega, F, False)[0])
+                    / (2 * h) for e in np.eye(x.size)], axis=1)
+    ROfd = (fast.evaluate(x, Omega + h, F, False)[0] - fast.evaluate(x, Omega - h, F, False)[0]) / (2 * h)
+    assert np.max(np.abs(J - Jfd)) <= 1e-6 * np.max(np.abs(J))
+    assert np.max(np.abs(RO - ROfd)) <= 1e-6 * np.max(np.abs(RO))
+    with pytest.raises(ValueError, match="kernel"):
+        HBSystem(model, period, H, "fortran")

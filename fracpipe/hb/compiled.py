@@ -28,7 +28,8 @@ import math
 import numba as nb
 import numpy as np
 
-__all__ = ["hill_matrices", "refine", "dlogdet", "phase"]
+__all__ = ["hb_evaluate", "hb_correct", "hb_tangent", "hill_matrices", "refine", "dlogdet", "phase",
+           "winding", "hill_coupling"]
 
 _jit = nb.njit(cache=True, error_model="numpy")
 
@@ -190,29 +191,217 @@ def refine(lams, V, k, w, J, I, G, C1, C3, alpha, steps):
 
 
 @_jit
+def _trace(T, piv, dinv, y, lam, k, w, I, G, C3, alpha):
+    """tr(T⁻¹T′) from the factors of :func:`_lu` (in ``T``, ``piv``), T′ = blockdiag_k Q′(λ + ikw).
+
+    Only the diagonal blocks of T⁻¹ meet T′: column b of T⁻¹ is solved from the unit vector
+    e_b (whose row swaps leave a unit vector, so the forward substitution starts at its one),
+    and its back substitution stops at the first row of b's block.  ``dinv`` holds the
+    reciprocals of U's diagonal, ``y`` is workspace (n,)."""
+    n = T.shape[0]
+    N = I.shape[0]
+    g = 0j
+    for q in range(k.size):
+        s = lam + 1j * k[q] * w
+        sa = _power(s, alpha)
+        o = q * N
+        for bb in range(N):
+            b = o + bb
+            r = b                                   # where the row swaps take e_b's one
+            for j in range(n):
+                if piv[j] == r:
+                    r = j
+                elif j == r:
+                    r = piv[j]
+            for i in range(n):
+                y[i] = 0
+            y[r] = 1.0
+            for i in range(r + 1, n):
+                acc = y[i]
+                for c in range(r, i):
+                    acc -= T[i, c] * y[c]
+                y[i] = acc
+            for i in range(n - 1, o - 1, -1):
+                acc = y[i]
+                for c in range(i + 1, n):
+                    acc -= T[i, c] * y[c]
+                y[i] = acc * dinv[i]
+            # Σ_a (T⁻¹)[a, b] T′[b, a] over a in the block
+            for aa in range(N):
+                if s != 0:
+                    d = 2.0 * s * I[bb, aa] + G[bb, aa] + alpha * sa * C3[bb, aa] / s
+                else:
+                    d = complex(math.nan, math.nan)
+                g += y[o + aa] * d
+    return g
+
+
+@_jit
 def dlogdet(z, known, k, w, J, I, G, C1, C3, alpha):
     """tr(T(z)⁻¹T′(z)) − Σ_j 1/(z − λ_j) for each node z; (values, ok), ``ok`` False if a T was
     exactly singular."""
     n = J.shape[0]
     out = np.empty(z.size, np.complex128)
     T = np.empty((n, n), np.complex128)
-    dT = np.zeros((n, n), np.complex128)
+    dT = np.zeros((1, 1), np.complex128)
     piv = np.empty(n, np.int64)
+    y = np.empty(n, np.complex128)
+    dinv = np.empty(n, np.complex128)
     for b in range(z.size):
-        for i in range(n):                          # the solve below overwrote the last T′
-            for j in range(n):
-                dT[i, j] = 0
-        _fill(T, dT, z[b], k, w, J, I, G, C1, C3, alpha, True)
+        _fill(T, dT, z[b], k, w, J, I, G, C1, C3, alpha, False)
         if not _lu(T, piv):
             return out, False
-        _lu_solve(T, piv, dT)
-        g = 0j
         for i in range(n):
-            g += dT[i, i]
+            dinv[i] = 1.0 / T[i, i]
+        g = _trace(T, piv, dinv, y, z[b], k, w, I, G, C3, alpha)
         for j in range(known.size):
             g -= 1.0 / (z[b] - known[j])
         out[b] = g
     return out, True
+
+
+@_jit
+def _phase_one(T, piv, z, k, w, J, I, G, C1, C3, alpha):
+    dT = np.zeros((1, 1), np.complex128)
+    _fill(T, dT, z, k, w, J, I, G, C1, C3, alpha, False)
+    if not _lu(T, piv):
+        return 0j
+    sign = 1.0 + 0j
+    for i in range(T.shape[0]):
+        if piv[i] != i:
+            sign = -sign
+        d = T[i, i]
+        sign *= d / abs(d)
+    return sign
+
+
+@_jit
+def winding(za, zb, known, tol, max_levels, max_bad, gx, gwk, gwg, k, w, J, I, G, C1, C3, alpha):
+    """The winding of f = det T / Π_j (λ − λ_j) along the segments za → zb (a closed contour), as
+    ``stability._winding`` computes it: adaptive Gauss–Kronrod (3, 7) on d log f (nodes ``gx``,
+    weights ``gwk``, ``gwg``), a segment halved until its two estimates agree to ``tol`` (at most
+    ``max_levels`` levels, at most ``max_bad`` segments halved at once), then each segment's
+    phase change taken from f at its ends, the quadrature picking the multiple of 2π.
+
+    Returns (status, winding, estimate): status 0 for a result, 1 when the integrand is not
+    finite (det T vanishes on a node), 2 when the quadrature does not converge, 3 when f is 0 or
+    not finite at an end of a segment."""
+    n = J.shape[0]
+    T = np.empty((n, n), np.complex128)
+    piv = np.empty(n, np.int64)
+    y = np.empty(n, np.complex128)
+    dinv = np.empty(n, np.complex128)
+    ng = gx.size
+    a = za.copy()
+    b = zb.copy()
+    acc_a = np.empty(0, np.complex128)
+    acc_b = np.empty(0, np.complex128)
+    acc_i = np.empty(0, np.complex128)
+    left = a.size
+    for _ in range(max_levels):
+        m = a.size
+        Ik = np.empty(m, np.complex128)
+        ok = np.empty(m, np.bool_)
+        for sgm in range(m):
+            mid = 0.5 * (a[sgm] + b[sgm])
+            half = 0.5 * (b[sgm] - a[sgm])
+            sk = 0j
+            sg = 0j
+            for q in range(ng):
+                zq = mid + half * gx[q]
+                _fill(T, T, zq, k, w, J, I, G, C1, C3, alpha, False)
+                if not _lu(T, piv):
+                    return 1, 0.0, 0.0
+                for i in range(n):
+                    dinv[i] = 1.0 / T[i, i]
+                gq = _trace(T, piv, dinv, y, zq, k, w, I, G, C3, alpha)
+                for j in range(known.size):
+                    gq -= 1.0 / (zq - known[j])
+                sk += gwk[q] * gq
+                sg += gwg[q] * gq
+            kq = half * sk
+            err = kq - half * sg
+            if not (math.isfinite(kq.real) and math.isfinite(kq.imag)
+                    and math.isfinite(err.real) and math.isfinite(err.imag)):
+                return 1, 0.0, 0.0
+            Ik[sgm] = kq
+            ok[sgm] = abs(err) <= tol
+        nb_ = 0
+        for sgm in range(m):
+            if not ok[sgm]:
+                nb_ += 1
+        good = m - nb_
+        na = np.empty(acc_a.size + good, np.complex128)
+        nbb = np.empty(acc_a.size + good, np.complex128)
+        ni = np.empty(acc_a.size + good, np.complex128)
+        na[:acc_a.size] = acc_a
+        nbb[:acc_a.size] = acc_b
+        ni[:acc_a.size] = acc_i
+        c = acc_a.size
+        for sgm in range(m):
+            if ok[sgm]:
+                na[c] = a[sgm]
+                nbb[c] = b[sgm]
+                ni[c] = Ik[sgm]
+                c += 1
+        acc_a, acc_b, acc_i = na, nbb, ni
+        left = nb_
+        if nb_ == 0 or nb_ > max_bad:
+            break
+        a2 = np.empty(2 * nb_, np.complex128)
+        b2 = np.empty(2 * nb_, np.complex128)
+        c = 0
+        for sgm in range(m):
+            if not ok[sgm]:
+                zm = 0.5 * (a[sgm] + b[sgm])
+                a2[c], b2[c] = a[sgm], zm
+                a2[nb_ + c], b2[nb_ + c] = zm, b[sgm]
+                c += 1
+        a, b = a2, b2
+    if left > 0:
+        return 2, 0.0, 0.0
+    wind = 0.0
+    est = 0.0
+    m = acc_a.size
+    # f at the ends: each distinct point once (consecutive segments share an end)
+    share = m <= 512
+    pts = np.empty(2 * m, np.complex128)
+    vals = np.empty(2 * m, np.complex128)
+    npts = 0
+    for sgm in range(m):
+        ends = (acc_a[sgm], acc_b[sgm])
+        pe = np.empty(2, np.complex128)
+        for e in range(2):
+            zq = ends[e]
+            hit = -1
+            if share:
+                for u in range(npts):
+                    if pts[u] == zq:
+                        hit = u
+                        break
+            if hit >= 0:
+                pe[e] = vals[hit]
+            else:
+                pe[e] = _phase_one(T, piv, zq, k, w, J, I, G, C1, C3, alpha)
+                pts[npts] = zq
+                vals[npts] = pe[e]
+                npts += 1
+        pa, pb = pe[0], pe[1]
+        for j in range(known.size):
+            ua = acc_a[sgm] - known[j]
+            ub = acc_b[sgm] - known[j]
+            if ua != 0:
+                pa *= ua.conjugate() / abs(ua)
+            if ub != 0:
+                pb *= ub.conjugate() / abs(ub)
+        if not (math.isfinite(pa.real) and math.isfinite(pa.imag) and math.isfinite(pb.real)
+                and math.isfinite(pb.imag)) or pa == 0 or pb == 0:
+            return 3, 0.0, 0.0
+        d = cmath.phase(pb / pa)
+        d += 2.0 * math.pi * np.round((acc_i[sgm].imag - d) / (2.0 * math.pi))
+        wind += d
+        est += acc_i[sgm].imag
+    return 0, wind / (2.0 * math.pi), est / (2.0 * math.pi)
 
 
 @_jit
@@ -235,4 +424,250 @@ def phase(z, k, w, J, I, G, C1, C3, alpha):
             d = T[i, i]
             sign *= d / abs(d)
         out[b] = sign
+    return out
+
+
+# ---------------------------------------------------------------------- the harmonic balance
+@_jit
+def hb_evaluate(x, Omega, F, nu, E, P, trig, fvec, I, G, C1, C3, alpha, kappa, B, want_J, want_dO):
+    """The harmonic-balance residual R(x) = L(Ω)x + N(x) − F̄f, its Jacobian ∂R/∂x (if
+    ``want_J``), ∂R/∂Ω (if ``want_dO``) and the scale of its terms, as ``HBSystem.evaluate``
+    and ``HBSystem.dlinear_dOmega`` compute them (:mod:`fracpipe.hb.residual`): returns
+    (R, J, R_Ω, scale), J of shape (0, 0) and R_Ω zero when not asked for.
+
+    ``E`` (n_t, M) and ``P`` (M, n_t) are the synthesis and analysis matrices, ``trig`` (2, 2H+1,
+    n_t) the cosines and sines of the harmonics 0 … 2H at the samples, ``fvec`` (N, M)
+    the force per unit F̄, ν = ``nu`` the period; the cubic is κ(ψᵀBψ)Bψ (``Stretching``)."""
+    N = I.shape[0]
+    nt, M = E.shape
+    H = (M - 1) // 2
+    n = N * M
+    w = Omega / nu
+    Lx = np.zeros(n)
+    Rp = np.zeros(n)
+    J = np.zeros((n, n)) if want_J else np.zeros((0, 0))
+    for j in range(N):                                   # harmonic 0: the static stiffness
+        acc = 0.0
+        for m in range(N):
+            acc += C1[j, m] * x[m * M]
+            if want_J:
+                J[j * M, m * M] = C1[j, m]
+        Lx[j * M] = acc
+    for kk in range(1, H + 1):
+        s = 1j * kk * w
+        sa = _power(s, alpha)
+        for j in range(N):
+            ra, rb = j * M + kk, j * M + H + kk
+            for m in range(N):
+                ca, cb = m * M + kk, m * M + H + kk
+                frac = sa * C3[j, m]
+                L = s * s * I[j, m] + s * G[j, m] + C1[j, m] + frac
+                A, Bi = L.real, L.imag
+                Lx[ra] += A * x[ca] + Bi * x[cb]
+                Lx[rb] += -Bi * x[ca] + A * x[cb]
+                if want_J:
+                    J[ra, ca] = A
+                    J[ra, cb] = Bi
+                    J[rb, ca] = -Bi
+                    J[rb, cb] = A
+                if want_dO:
+                    dL = (2.0 * s * I[j, m] + G[j, m] + alpha * frac / s) * (1j * kk / nu)
+                    Rp[ra] += dL.real * x[ca] + dL.imag * x[cb]
+                    Rp[rb] += -dL.imag * x[ca] + dL.real * x[cb]
+    # the cubic by alternating frequency and time: samples, force, harmonics
+    psi = np.zeros((nt, N))
+    for t in range(nt):
+        for j in range(N):
+            acc = 0.0
+            for q in range(M):
+                acc += E[t, q] * x[j * M + q]
+            psi[t, j] = acc
+    f = np.empty((nt, N))
+    Jt = np.empty((nt, N, N))
+    Bp = np.empty(N)
+    for t in range(nt):
+        for l in range(N):
+            acc = 0.0
+            for i in range(N):
+                acc += psi[t, i] * B[i, l]
+            Bp[l] = acc
+        st = 0.0
+        for i in range(N):
+            st += psi[t, i] * Bp[i]
+        for i in range(N):
+            f[t, i] = kappa * st * Bp[i]
+            if want_J:
+                for l in range(N):
+                    Jt[t, i, l] = kappa * (st * B[i, l] + 2.0 * Bp[i] * Bp[l])
+    R = np.empty(n)
+    big_l = 0.0
+    big_n = 0.0
+    big_f = 0.0
+    for j in range(N):
+        for p in range(M):
+            acc = 0.0
+            for t in range(nt):
+                acc += P[p, t] * f[t, j]
+            r = j * M + p
+            fv = F * fvec[j, p]
+            R[r] = Lx[r] + acc - fv
+            big_l = max(big_l, abs(Lx[r]))
+            big_n = max(big_n, abs(acc))
+            big_f = max(big_f, abs(fv))
+    if want_J:
+        # the projection of ∂N/∂ψ(θ) from its harmonics 0 … 2H (exact at the samples: products
+        # of cosines and sines are sums of cosines and sines of p ± q ≤ 2H)
+        Cr = np.empty(2 * H + 1)
+        Sr = np.empty(2 * H + 1)
+        for j in range(N):
+            for m in range(N):
+                for r in range(2 * H + 1):
+                    ac = 0.0
+                    asn = 0.0
+                    for t in range(nt):
+                        ac += trig[0, r, t] * Jt[t, j, m]
+                        asn += trig[1, r, t] * Jt[t, j, m]
+                    Cr[r] = ac / nt
+                    Sr[r] = asn / nt
+                o, c = j * M, m * M
+                J[o, c] += Cr[0]
+                for q in range(1, H + 1):
+                    J[o, c + q] += Cr[q]
+                    J[o, c + H + q] += Sr[q]
+                    J[o + q, c] += 2.0 * Cr[q]
+                    J[o + H + q, c] += 2.0 * Sr[q]
+                for p in range(1, H + 1):
+                    for q in range(1, H + 1):
+                        d = p - q
+                        cd = Cr[abs(d)]
+                        sd = Sr[d] if d >= 0 else -Sr[-d]
+                        J[o + p, c + q] += cd + Cr[p + q]
+                        J[o + p, c + H + q] += Sr[p + q] - sd
+                        J[o + H + p, c + q] += Sr[p + q] + sd
+                        J[o + H + p, c + H + q] += cd - Cr[p + q]
+    scale = max(big_l, big_f, big_n, 1e-300)
+    return R, J, Rp, scale
+
+
+@_jit
+def _bordered_solve(Rx, Rp, xs, ps, last, rhs):
+    """Solve [Rx·xs, Rp·ps; lastᵀ] d = rhs (the bordered system of the continuation, in the
+    scaled unknowns) in place in ``rhs``; False if it is exactly singular."""
+    n = Rx.shape[0]
+    A = np.empty((n + 1, n + 1))
+    for i in range(n):
+        for j in range(n):
+            A[i, j] = Rx[i, j] * xs
+        A[i, n] = Rp[i] * ps
+    for j in range(n + 1):
+        A[n, j] = last[j]
+    piv = np.empty(n + 1, np.int64)
+    if not _lu(A, piv):
+        return False
+    _lu_solve(A, piv, rhs.reshape(n + 1, 1))
+    return True
+
+
+@_jit
+def hb_correct(z_pred, t, xs, ps, tol, maxiter, F, nu, E, P, trig, fvec, I, G, C1, C3, alpha, kappa, B):
+    """The corrector of the continuation in Ω (``continuation.continue_curve``): Newton's method
+    on [R(x, Ω) = 0; t·(z − z_pred) = 0] in the scaled unknowns z = (x/xs, Ω/ps), from the
+    predictor ``z_pred``.  Returns (status, z, iterations, scaled residual, ∂R/∂x, ∂R/∂Ω):
+    status 0 converged (the derivatives at z), 1 not converged in ``maxiter`` steps, 2 a
+    singular or non-finite step."""
+    n = z_pred.size - 1
+    z = z_pred.copy()
+    x = np.empty(n)
+    rr = np.inf
+    rhs = np.empty(n + 1)
+    for it in range(maxiter):
+        for i in range(n):
+            x[i] = z[i] * xs
+        R, J, Rp, sc = hb_evaluate(x, z[n] * ps, F, nu, E, P, trig, fvec, I, G, C1, C3, alpha, kappa, B,
+                                   True, True)
+        big = 0.0
+        for i in range(n):
+            big = max(big, abs(R[i]))
+        rr = big / sc
+        g = 0.0
+        for i in range(n + 1):
+            g += t[i] * (z[i] - z_pred[i])
+        if rr <= tol and abs(g) <= 1e-12:
+            return 0, z, it, rr, J, Rp
+        for i in range(n):
+            rhs[i] = -R[i]
+        rhs[n] = -g
+        if not _bordered_solve(J, Rp, xs, ps, t, rhs):
+            return 2, z, it, np.inf, J, Rp
+        for i in range(n + 1):
+            z[i] += rhs[i]
+            if not math.isfinite(z[i]):
+                return 2, z, it, np.inf, J, Rp
+    return 1, z, maxiter, rr, np.zeros((0, 0)), np.zeros(0)
+
+
+@_jit
+def hb_tangent(Rx, Rp, xs, ps, t_prev):
+    """The unit tangent of the branch at a point with derivatives (Rx, Rp): the solution of
+    [Rx·xs, Rp·ps; t_prevᵀ] t = (0, …, 0, 1), normalised; (t, ok)."""
+    n = Rx.shape[0]
+    rhs = np.zeros(n + 1)
+    rhs[n] = 1.0
+    if not _bordered_solve(Rx, Rp, xs, ps, t_prev, rhs):
+        return rhs, False
+    nrm = 0.0
+    for i in range(n + 1):
+        nrm += rhs[i] * rhs[i]
+    nrm = math.sqrt(nrm)
+    for i in range(n + 1):
+        rhs[i] /= nrm
+    return rhs, True
+
+
+@_jit
+def hill_coupling(x, k, E, trig, kappa, B):
+    """The coupling of Hill's problem, Ĵ_{k_a − k_b} in block (a, b) (zero where |k_a − k_b| > 2H),
+    shape (K·N, K·N), from the harmonic-balance unknowns ``x`` (``stability._hill``): Ĵ_m are
+    the harmonics of ∂N/∂ψ(ψ*(θ)) at the samples, (1/n_t)Σ_t J(θ_t) e^{−imθ_t}, as NumPy's FFT
+    gives them, and Ĵ_{−m} their conjugates (J is real)."""
+    N = B.shape[0]
+    nt, M = E.shape
+    H = (M - 1) // 2
+    Jt = np.empty((nt, N, N))
+    Bp = np.empty(N)
+    for t in range(nt):
+        for l in range(N):
+            Bp[l] = 0.0
+        for i in range(N):
+            acc = 0.0
+            for q in range(M):
+                acc += E[t, q] * x[i * M + q]
+            for l in range(N):
+                Bp[l] += acc * B[i, l]
+            Jt[t, i, 0] = acc                       # ψ_i, for the quadratic form below
+        st = 0.0
+        for i in range(N):
+            st += Jt[t, i, 0] * Bp[i]
+        for i in range(N):
+            for l in range(N):
+                Jt[t, i, l] = kappa * (st * B[i, l] + 2.0 * Bp[i] * Bp[l])
+    Jm = np.empty((2 * H + 1, N, N), np.complex128)
+    for m in range(2 * H + 1):
+        for i in range(N):
+            for l in range(N):
+                acc = 0j
+                for t in range(nt):
+                    acc += Jt[t, i, l] * complex(trig[0, m, t], -trig[1, m, t])
+                Jm[m, i, l] = acc / nt
+    K = k.size
+    out = np.zeros((K * N, K * N), np.complex128)
+    for a in range(K):
+        for b in range(K):
+            d = k[a] - k[b]
+            if abs(d) > 2 * H:
+                continue
+            for i in range(N):
+                for l in range(N):
+                    v = Jm[abs(d), i, l]
+                    out[a * N + i, b * N + l] = v if d >= 0 else v.conjugate()
     return out

@@ -20,6 +20,7 @@ import numpy as np
 
 from .. import checks
 from ..curves import ResponseCurve
+from . import compiled
 from .residual import HBSystem
 from .solve import HARMONIC_TOL, H_MAX, TOL_MIN, PeriodicState, _tail, newton
 
@@ -206,10 +207,10 @@ class _Problem:
         """(R, R_x, R_p, scale)."""
         Omega, F = self.args(p)
         s = self.system(p, H)
-        R, Rx, scale = s.evaluate(x, Omega, F)
         if self.param == "Omega":
-            Rp = s.dlinear_dOmega(Omega) @ x
-        elif self.param == "F":
+            return s.evaluate_all(x, Omega, F)
+        R, Rx, scale = s.evaluate(x, Omega, F)
+        if self.param == "F":
             Rp = -s.fvec.ravel()
         else:
             h = 1e-6 * max(1.0, abs(p))
@@ -225,8 +226,9 @@ class _Problem:
         """The PeriodicState at (x, p), with its Floquet exponents (warm-started from ``previous``)."""
         from .stability import floquet
         Omega, F = self.args(p)
-        model = self.system(p, H).model
-        st = PeriodicState(model, float(F), float(Omega), self.period, np.array(x), H, float(res))
+        system = self.system(p, H)
+        st = PeriodicState(system.model, float(F), float(Omega), self.period, np.array(x), H, float(res))
+        st.__dict__["system"] = system             # the same HBSystem, built once per (model, H)
         if self.stability:
             warm = previous.floquet if previous is not None and "floquet" in previous.__dict__ else None
             st.__dict__["floquet"] = floquet(st, warm)
@@ -371,8 +373,15 @@ def continue_curve(state: PeriodicState, param="Omega", stop=None, *, ds=None, d
     ds = 1.0 / 200.0 if ds is None else checks.real(ds, "ds", ds_min, 1.0, hint=hint)
     ds_max = 1.0 / 60.0 if ds_max is None else checks.real(ds_max, "ds_max", ds_min, 1.0, hint=hint)
 
+    # in Ω, the corrector and the tangent run compiled (fracpipe.hb.compiled), one call each
+    fast = param == "Omega" and prob.system(p0, H).kernel == "numba"
+
     def tangent(x, p, t_prev, jac=None):
         Rx, Rp = prob.jac(x, p, H) if jac is None else jac
+        if fast:
+            t, ok = compiled.hb_tangent(Rx, Rp, float(xs), float(ps), np.ascontiguousarray(t_prev, float))
+            if ok:
+                return t                                  # (a singular system: NumPy says so below)
         A = np.zeros((x.size + 1, x.size + 1))
         A[:-1, :-1] = Rx * xs
         A[:-1, -1] = Rp * ps
@@ -399,6 +408,14 @@ def continue_curve(state: PeriodicState, param="Omega", stop=None, *, ds=None, d
     def correct(z_pred, t, H):
         """Newton on [R(z) = 0; t·(z − z_pred) = 0] in the scaled unknowns."""
         last_jac[0] = None
+        if fast:
+            status, z, it, rr, Rx, Rp = compiled.hb_correct(z_pred, np.ascontiguousarray(t, float), float(xs),
+                                                            float(ps), float(tol), 12, float(prob.F),
+                                                            *prob.system(None, H)._args)
+            if status == 0:
+                last_jac[0] = (Rx, Rp, H)
+                return z, it, rr
+            return None, it, (rr if status == 1 else np.inf)
         z = z_pred.copy()
         for it in range(12):
             xk, pk = z[:-1] * xs, z[-1] * ps

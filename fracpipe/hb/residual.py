@@ -25,12 +25,17 @@ The unknowns of mode j are stored in row j of an (N, 2H+1) array ``[a0, a1 … a
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
+from . import compiled
 from ..model.galerkin import Model
 
-__all__ = ["HBSystem", "n_samples"]
+__all__ = ["HBSystem", "n_samples", "KERNELS"]
+
+#: where the residual and its derivatives are computed (:class:`HBSystem`)
+KERNELS = ("numba", "numpy")
 
 
 def n_samples(H):
@@ -49,11 +54,16 @@ class HBSystem:
         ν: the response repeats after ν forcing periods (1, or 3 for the 1:3 subharmonic).
     H : int
         Highest harmonic of the base frequency.
+    kernel : {"numba", "numpy"}
+        Where :meth:`evaluate` and :meth:`evaluate_all` compute: the compiled kernel
+        (:func:`fracpipe.hb.compiled.hb_evaluate`, the default) or NumPy, the reference (a
+        test checks that the two agree to 1e-12).  Every other method is NumPy.
     """
 
     model: Model
     period: int
     H: int
+    kernel: str = field(default="numba", compare=False)
     E: np.ndarray = field(init=False, repr=False, compare=False)      # synthesis (n_t, 2H+1)
     P: np.ndarray = field(init=False, repr=False, compare=False)      # analysis (2H+1, n_t)
     fvec: np.ndarray = field(init=False, repr=False, compare=False)   # force per unit F̄ (N, 2H+1)
@@ -61,6 +71,8 @@ class HBSystem:
 
     def __post_init__(self):
         H, nu = self.H, self.period
+        if not isinstance(self.kernel, str) or self.kernel not in KERNELS:
+            raise ValueError(f"kernel must be one of {', '.join(map(repr, KERNELS))}, got {self.kernel!r}")
         if H < nu:
             raise ValueError(f"H={H} must be at least the forcing harmonic {nu}")
         nt = n_samples(H)
@@ -177,9 +189,42 @@ class HBSystem:
     def _tangent(self, psi):
         return self.model.stretching.tangent(psi)
 
+    @cached_property
+    def _args(self):
+        """What :func:`fracpipe.hb.compiled.hb_evaluate` takes besides (x, Ω, F̄)."""
+        m = self.model
+        I, C1, C3 = m._matrices
+        st = m.stretching
+        # writable float copies: one compiled signature whatever the flags of the model's arrays
+        nt = self.E.shape[0]
+        rth = np.outer(np.arange(2 * self.H + 1), 2.0 * np.pi * np.arange(nt) / nt)
+        trig = np.stack([np.cos(rth), np.sin(rth)])
+        return (int(self.period), np.array(self.E), np.array(self.P), trig, np.array(self.fvec),
+                np.array(I, float), np.array(m.gyro, float), np.array(C1, float), np.array(C3, float),
+                float(m.params.alpha), float(st.kappa), np.array(st.B, float))
+
+    @property
+    def _coupling_args(self):
+        """What :func:`fracpipe.hb.compiled.hill_coupling` takes besides (x, k): (E, trig, κ, B)."""
+        a = self._args
+        return a[1], a[3], a[10], a[11]
+
+    def evaluate_all(self, x, Omega, F):
+        """(R, ∂R/∂x, ∂R/∂Ω, scale) at once: :meth:`evaluate` with the derivative in Ω
+        (:meth:`dlinear_dOmega` times x), for a continuation in Ω."""
+        if self.kernel == "numba":
+            return compiled.hb_evaluate(np.ascontiguousarray(x, float), float(Omega), float(F), *self._args,
+                                        True, True)
+        R, J, scale = self.evaluate(x, Omega, F)
+        return R, J, self.dlinear_dOmega(Omega) @ x, scale
+
     def evaluate(self, x, Omega, F, jacobian=True):
         """(R, ∂R/∂x or None, scale) at once, sharing the work: the residual, its Jacobian and the
         size of its terms (for the scaled residual ‖R‖∞/scale)."""
+        if self.kernel == "numba":
+            R, J, _, scale = compiled.hb_evaluate(np.ascontiguousarray(x, float), float(Omega), float(F),
+                                                  *self._args, bool(jacobian), False)
+            return R, (J if jacobian else None), scale
         Lm = self.linear_matrix(Omega)
         psi = self._psi(x)
         nl = (self.P @ self.model.stretching.force(psi)).T.ravel()
@@ -209,7 +254,7 @@ class HBSystem:
 
     def resized(self, H):
         """The same system with H harmonics (see :meth:`pad`)."""
-        return HBSystem(self.model, self.period, int(H))
+        return HBSystem(self.model, self.period, int(H), self.kernel)
 
     def pad(self, x, other: "HBSystem"):
         """The unknowns x of this system expressed in ``other`` (harmonics added as zeros, or dropped)."""

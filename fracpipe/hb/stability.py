@@ -61,9 +61,10 @@ __all__ = ["Floquet", "floquet", "MARGIN", "KERNELS", "COMPILED_MAX_N"]
 #: where the Hill problem is evaluated (:func:`floquet`)
 KERNELS = ("numba", "numpy")
 #: the compiled kernels' own LU beats LAPACK (through NumPy) up to about this many unknowns
-#: n = N·K of the Hill problem (measured: 0.73 against 1.25 ms at n = 18, 4.2 against 3.0 ms
-#: at n = 34, 2.0 against 0.35 s at n = 282); larger problems take the NumPy path
-COMPILED_MAX_N = 32
+#: n = N·K of the Hill problem (one warm-started analysis, measured side by side: 2.5 against
+#: 6.5 ms at n = 18, 31 against 47 ms at n = 51, 237 against 173 ms at n = 100, 6.1 against
+#: 2.7 s at n = 294); larger problems take the NumPy path
+COMPILED_MAX_N = 64
 #: an exponent with |Re λ| below this (relative to 1 + w) leaves the verdict undetermined
 MARGIN = 1e-8
 #: linearisation heights across the strip
@@ -173,11 +174,6 @@ def _hill(state, kernel="numba") -> _Hill:
     sysm = state.system
     H, N = sysm.H, sysm.N
     w = state.Omega / state.period
-    Jt = sysm.tangent_matrix(state.x)                        # (n_t, N, N)
-    nt = Jt.shape[0]
-    Jhat = np.fft.fft(Jt, axis=0) / nt                       # Ĵ_m for m = 0 … n_t − 1 (negative m wrap)
-    m = np.arange(-2 * H, 2 * H + 1)
-    Jm = Jhat[m % nt]                                         # (4H+1, N, N)
     w_max = float(np.sqrt(model.stiffness_norm))
     K = max(H, int(np.ceil(w_max / w)) + 3)
     c = np.abs(state.harmonics)
@@ -187,12 +183,20 @@ def _hill(state, kernel="numba") -> _Hill:
         k = np.arange(-K, K + 1, 2)
     else:
         k = np.arange(-K, K + 1)
-    d = k[:, None] - k[None, :]
-    inside = np.abs(d) <= 2 * H
-    Jb = np.where(inside[:, :, None, None], Jm[np.clip(d + 2 * H, 0, 4 * H)], 0.0)
-    Jb = Jb.transpose(0, 2, 1, 3).reshape(k.size * N, k.size * N)
     if k.size * N > COMPILED_MAX_N:
         kernel = "numpy"
+    if kernel == "numba":
+        Jb = compiled.hill_coupling(np.ascontiguousarray(state.x, float), np.array(k, np.int64),
+                                    *sysm._coupling_args)
+    else:
+        Jt = sysm.tangent_matrix(state.x)                    # (n_t, N, N)
+        nt = Jt.shape[0]
+        Jhat = np.fft.fft(Jt, axis=0) / nt                   # Ĵ_m for m = 0 … n_t − 1 (negative m wrap)
+        Jm = Jhat[np.arange(-2 * H, 2 * H + 1) % nt]          # (4H+1, N, N)
+        d = k[:, None] - k[None, :]
+        inside = np.abs(d) <= 2 * H
+        Jb = np.where(inside[:, :, None, None], Jm[np.clip(d + 2 * H, 0, 4 * H)], 0.0)
+        Jb = Jb.transpose(0, 2, 1, 3).reshape(k.size * N, k.size * N)
     return _Hill(k=k, w=float(w), height=float(2 * w if odd else w), J=Jb, model=model, N=N, kernel=kernel)
 
 
@@ -330,10 +334,9 @@ def _into(P: _Hill, lams, V, c):
 # ---------------------------------------------------------------------- the certificate
 def _rho(P: _Hill):
     """Re λ ≥ ρ ⇒ T(λ) invertible (module text, step 4)."""
-    m = P.model
+    gyro, c3, c1 = P.model._bounds
     j = float(np.linalg.norm(P.J))                      # Frobenius: an upper bound of the 2-norm
-    g = float(np.linalg.norm(np.asarray(m.gyro), 2)) + float(np.max(np.abs(m.c3)))
-    c1 = m.stiffness_norm
+    g = gyro + c3
     # σ_min(Q(s)) ≥ |s|² − |s|(‖G‖ + ‖C3‖) − ‖C1‖ for |s| ≥ 1; bigger than ‖J‖ beyond the root
     r = 0.5 * (g + np.sqrt(g * g + 4.0 * (c1 + j)))
     return max(1.0, 1.05 * r + 1e-3)
@@ -404,6 +407,12 @@ def _winding(P: _Hill, c, eps, rho, known=(), per_edge=1, tol=0.2):
     t = np.linspace(0.0, 1.0, per_edge + 1)
     za = np.concatenate([corners[e] + (corners[(e + 1) % 4] - corners[e]) * t[:-1] for e in range(4)])
     zb = np.concatenate([corners[e] + (corners[(e + 1) % 4] - corners[e]) * t[1:] for e in range(4)])
+    if P.kernel == "numba":
+        status, wind, est = compiled.winding(za, zb, np.ascontiguousarray(known, complex), float(tol),
+                                             _MAX_LEVELS, 2048, _GK_X, _GK_WK, _GK_WG, *P.args)
+        if status:
+            return None, _WINDING_FAILS[status]
+        return _count(P, known, c, eps, rho, wind, est)
     done_a, done_b, done_I = [], [], []
     bad = np.ones(za.size, bool)
     for _ in range(_MAX_LEVELS):
@@ -431,6 +440,19 @@ def _winding(P: _Hill, c, eps, rho, known=(), per_edge=1, tol=0.2):
     d = d + 2.0 * np.pi * np.round((I.imag - d) / (2.0 * np.pi))
     wind = float(np.sum(d)) / (2.0 * np.pi)
     est = float(np.sum(I.imag)) / (2.0 * np.pi)
+    return _count(P, known, c, eps, rho, wind, est)
+
+
+#: why the compiled winding (status 1, 2, 3) gives no count: the reasons of the NumPy path
+_WINDING_FAILS = {1: "det T vanishes or is not finite on the certificate's contour",
+                  2: "a root of det T lies on the certificate's contour (the quadrature does not converge)",
+                  3: "det T vanishes or is not finite on the certificate's contour"}
+
+
+def _count(P, known, c, eps, rho, wind, est):
+    """The count from the winding ``wind`` (exact phases) and the quadrature's ``est``, plus the
+    known roots inside; (count, None) or (None, reason)."""
+    h = P.height
     inside = int(np.sum((known.real > eps) & (known.real < rho) & (known.imag > c) & (known.imag < c + h)))
     count = int(round(wind))
     if abs(wind - count) > 1e-6 or abs(est - count) > 0.5:

@@ -386,6 +386,12 @@ class Model:
 
     # ------------------------------------------------------------------ the linear operator
     @cached_property
+    def _bounds(self):
+        """(‖G‖₂, max |c3|, ‖C1‖₂), built once: the constants of the Floquet certificate's ρ."""
+        return (float(np.linalg.norm(np.asarray(self.gyro), 2)), float(np.max(np.abs(self.c3))),
+                float(self.stiffness_norm))
+
+    @cached_property
     def _matrices(self):
         """(I, C1, diag c3), built once."""
         out = (np.eye(self.n_modes), np.array(self.stiffness), np.diag(self.c3))
