@@ -16,6 +16,9 @@ Everything is measured here, in one process, one after the other; nothing is ext
   compiled kernels (``fracpipe.hb.compiled``, the default) and with the NumPy reference
   (``kernel="numpy"``), alternately in one run (best of 3 each): the cost per state with the
   kernels, and the ratio numpy / compiled.
+* ``residual_kernel_speedup``: the residual, its Jacobian and ∂R/∂Ω at every state of that
+  curve (what one corrector iteration of the continuation in Ω evaluates), NumPy reference /
+  compiled kernel (``fracpipe.hb.compiled.hb_evaluate``), alternately in one run, best of 3.
 * ``speedup_vs_simulation``: every *stable* state of that curve (time integration cannot hold
   an unstable one) computed again by the fast Caputo integrator, each run started on the HB
   state itself (the most favourable start) and measured after the settling time.  The settling
@@ -104,6 +107,29 @@ def bench_floquet(curve):
     return times["numba"] / len(states) * 1e6, times["numpy"] / times["numba"]
 
 
+def bench_residual(curve):
+    """The residual, Jacobian and dR/dΩ at every state of ``curve`` (one corrector iteration
+    each, as the continuation in Ω asks for them), compiled and NumPy, alternately (best of 3)."""
+    from fracpipe.hb.residual import HBSystem
+    states = curve.source.states
+    systems = {k: {s.n_harmonics: HBSystem(s.model, s.period, s.n_harmonics, k) for s in states}
+               for k in ("numba", "numpy")}
+
+    def run(kernel):
+        for s in states:
+            sysm = systems[kernel][s.n_harmonics]
+            sysm._cache.clear()                      # Ω changes at every corrector iteration
+            sysm.evaluate_all(s.x, s.Omega, s.F)
+
+    times = {"numba": float("inf"), "numpy": float("inf")}
+    for _ in range(3):
+        for k in times:
+            times[k] = min(times[k], best_of(run, k)[1])
+    print(f"residual, Jacobian and dR/dOmega at the {len(states)} states: compiled {times['numba'] * 1e3:.2f} ms, "
+          f"NumPy reference {times['numpy'] * 1e3:.2f} ms", flush=True)
+    return times["numpy"] / times["numba"]
+
+
 def bench_pyharm():
     import pyHarm
 
@@ -177,6 +203,7 @@ def main():
               f"({t / len(c.x) * 1e3:.2f} ms per point, stability included)", flush=True)
     assert len(coarse.x) >= 300 and len(coarse.folds_x) == 2
     fl_us, fl_speed = bench_floquet(coarse)
+    res_speed = bench_residual(coarse)
     speed_sim, sim = bench_simulation(m2, curve, t_hb)
     speed_ph, ph = bench_pyharm()
     print(f"speedup vs simulation {speed_sim:.0f}; per point vs pyHarm {speed_ph:.1f}")
@@ -184,6 +211,7 @@ def main():
                       "hb_point_us": round(t_coarse / len(coarse.x) * 1e6, 1),
                       "hb_curve_default_step_s": round(t_hb, 3), "hb_curve_default_step_points": len(curve.x),
                       "floquet_point_us": round(fl_us, 1), "floquet_kernel_speedup": float(f"{fl_speed:.3g}"),
+                      "residual_kernel_speedup": float(f"{res_speed:.3g}"),
                       "speedup_vs_simulation": float(f"{speed_sim:.3g}"),
                       "speedup_vs_pyharm": float(f"{speed_ph:.3g}"),
                       "simulation": sim, "pyharm": {k: (float(f"{v:.4g}") if isinstance(v, float) else v)

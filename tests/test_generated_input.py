@@ -97,6 +97,8 @@ BASE = {
                                                  settle_periods=1, measure_periods=1,
                                                  steps_per_period=16),
     "fracpipe.compare.error_along": dict(curve=CURVE, branches=BRANCHES),
+    "fracpipe.compare.on_grid": dict(curve=HBCURVE, grid=[float(HBCURVE.x[2])]),
+    "fracpipe.compare.peak_of": dict(curve=HBCURVE),
     "fracpipe.figures.paper_figure": dict(n=2),
     "fracpipe.mode_shape": dict(n=1, xi=0.5),
     "SB.initial_state": dict(sigma=2.0, a=1.0),

@@ -311,3 +311,37 @@ def test_compiled_residual_agrees_with_the_numpy_reference(n_modes, period, H, s
     assert np.max(np.abs(RO - ROfd)) <= 1e-6 * np.max(np.abs(RO))
     with pytest.raises(ValueError, match="kernel"):
         HBSystem(model, period, H, "fortran")
+
+
+def test_statistics_on_a_grid_and_checks_at_exact_detunings_do_not_depend_on_the_steps():
+    # compare.on_grid, peak_of and check_by_simulation solve their states at the given detunings:
+    # two continuations with different steps give the same states (to the Newton tolerance), the
+    # crossings of the bistable band in the branch's order, each an exact HB state there
+    from fracpipe import compare
+    m = Model(Params(alpha=0.3, u=2.0), n_modes=1)
+    w = float(m.omega[0])
+    grid = np.array([-0.3, 0.12, 0.16, 0.2])                # folds at 0.106 and 0.173
+    got, pk = [], []
+    for ds_max in (1 / 20, 1 / 60):
+        c = primary(m).frequency_response(150.0, (-0.4, 0.25), method="hb", ds_max=ds_max)
+        g = compare.on_grid(c, grid)
+        got.append((g.x, g.a, g.stable))
+        pk.append(compare.peak_of(c)[:2])
+    (x0, a0, s0), (x1, a1, s1) = got
+    assert np.array_equal(x0, x1) and np.array_equal(s0, s1)
+    assert np.max(np.abs(a0 - a1) / a0) < 1e-8
+    assert [int(np.sum(x0 == s)) for s in grid] == [1, 3, 3, 1]        # three states in the band
+    assert list(s0[x0 == 0.12]) == [True, False, True]
+    for s, a in zip(x0, a0):
+        ref = hb.solve(m, 150.0, w + s, guess=a)
+        assert ref.amplitude(1, 1) == pytest.approx(a, rel=1e-8)
+    assert pk[0][0] == pytest.approx(pk[1][0], abs=1e-7) and pk[0][1] == pytest.approx(pk[1][1], rel=1e-10)
+    assert pk[0][1] >= c.a.max()
+    # a pair (sigma, crossing) checks that crossing only, at exactly that detuning
+    (row,) = compare.check_by_simulation(c, [(0.12, 1)], settle_periods=60, steps_per_period=128)
+    assert row.x == 0.12 and not row.stable and row.a == pytest.approx(a0[x0 == 0.12][1], rel=1e-8)
+    assert row.confirmed                                             # the saddle is left
+    with pytest.raises(ValueError, match="crossing 3"):
+        compare.check_by_simulation(c, [(0.12, 3)])
+    with pytest.raises(ValueError, match="harmonic-balance curve"):
+        compare.on_grid(primary(m).frequency_response(150.0, (-0.4, 0.25)), grid)

@@ -569,10 +569,12 @@ def _bordered_solve(Rx, Rp, xs, ps, last, rhs):
 
 
 @_jit
-def hb_correct(z_pred, t, xs, ps, tol, maxiter, F, nu, E, P, trig, fvec, I, G, C1, C3, alpha, kappa, B):
-    """The corrector of the continuation in Ω (``continuation.continue_curve``): Newton's method
-    on [R(x, Ω) = 0; t·(z − z_pred) = 0] in the scaled unknowns z = (x/xs, Ω/ps), from the
-    predictor ``z_pred``.  Returns (status, z, iterations, scaled residual, ∂R/∂x, ∂R/∂Ω):
+def hb_correct(z_pred, t, xs, ps, tol, maxiter, in_F, Omega, F, nu, E, P, trig, fvec, I, G, C1, C3, alpha,
+               kappa, B):
+    """The corrector of the continuation (``continuation.continue_curve``) in Ω, or in F̄ if
+    ``in_F`` (then ∂R/∂F̄ = −f): Newton's method on [R(x, p) = 0; t·(z − z_pred) = 0] in the
+    scaled unknowns z = (x/xs, p/ps), from the predictor ``z_pred``, the other of (Ω, F̄) held
+    at its given value.  Returns (status, z, iterations, scaled residual, ∂R/∂x, ∂R/∂p):
     status 0 converged (the derivatives at z), 1 not converged in ``maxiter`` steps, 2 a
     singular or non-finite step."""
     n = z_pred.size - 1
@@ -583,8 +585,16 @@ def hb_correct(z_pred, t, xs, ps, tol, maxiter, F, nu, E, P, trig, fvec, I, G, C
     for it in range(maxiter):
         for i in range(n):
             x[i] = z[i] * xs
-        R, J, Rp, sc = hb_evaluate(x, z[n] * ps, F, nu, E, P, trig, fvec, I, G, C1, C3, alpha, kappa, B,
-                                   True, True)
+        if in_F:
+            R, J, Rp, sc = hb_evaluate(x, Omega, z[n] * ps, nu, E, P, trig, fvec, I, G, C1, C3, alpha, kappa,
+                                       B, True, False)
+            M = fvec.shape[1]
+            for j in range(fvec.shape[0]):
+                for q in range(M):
+                    Rp[j * M + q] = -fvec[j, q]
+        else:
+            R, J, Rp, sc = hb_evaluate(x, z[n] * ps, F, nu, E, P, trig, fvec, I, G, C1, C3, alpha, kappa, B,
+                                       True, True)
         big = 0.0
         for i in range(n):
             big = max(big, abs(R[i]))

@@ -373,8 +373,8 @@ def continue_curve(state: PeriodicState, param="Omega", stop=None, *, ds=None, d
     ds = 1.0 / 200.0 if ds is None else checks.real(ds, "ds", ds_min, 1.0, hint=hint)
     ds_max = 1.0 / 60.0 if ds_max is None else checks.real(ds_max, "ds_max", ds_min, 1.0, hint=hint)
 
-    # in Ω, the corrector and the tangent run compiled (fracpipe.hb.compiled), one call each
-    fast = param == "Omega" and prob.system(p0, H).kernel == "numba"
+    # in Ω or F̄, the corrector and the tangent run compiled (fracpipe.hb.compiled), one call each
+    fast = param in ("Omega", "F") and prob.system(p0, H).kernel == "numba"
 
     def tangent(x, p, t_prev, jac=None):
         Rx, Rp = prob.jac(x, p, H) if jac is None else jac
@@ -410,7 +410,8 @@ def continue_curve(state: PeriodicState, param="Omega", stop=None, *, ds=None, d
         last_jac[0] = None
         if fast:
             status, z, it, rr, Rx, Rp = compiled.hb_correct(z_pred, np.ascontiguousarray(t, float), float(xs),
-                                                            float(ps), float(tol), 12, float(prob.F),
+                                                            float(ps), float(tol), 12, param == "F",
+                                                            float(prob.Omega), float(prob.F),
                                                             *prob.system(None, H)._args)
             if status == 0:
                 last_jac[0] = (Rx, Rp, H)
