@@ -150,7 +150,8 @@ def check_by_simulation(curve: ResponseCurve, picks, *, settle_periods=150, meas
     steps_per_period = checks.integer(steps_per_period, "steps_per_period", 4)
     tol = checks.real(tol, "tol", 0.0, 1.0, lo_open=True)
     leave = checks.real(leave, "leave", 0.0, checks.FLOAT_LIMIT, lo_open=True)
-    if isinstance(picks, (str, bytes)) or not hasattr(picks, "__len__") or np.ndim(picks) == 0:
+    if isinstance(picks, (str, bytes)) or not hasattr(picks, "__len__") or \
+            (isinstance(picks, np.ndarray) and picks.ndim == 0):
         raise ValueError(f"picks={checks.show(picks)} must be a sequence of abscissae or (abscissa, crossing) pairs")
     branch = curve.source
     out = []
