@@ -1,19 +1,29 @@
-r"""Compiled kernels (numba) of the Floquet analysis on a continuation path: Hill's T(λ), Newton's
-method on its eigenpairs, and the integrand and phase of the winding-number certificate.
+r"""Compiled kernels (numba) of the harmonic balance and of its Floquet analysis on a continuation
+path: the residual and its derivatives, the continuation's corrector and tangent, Hill's T(λ),
+Newton's method on its eigenpairs, and the winding-number certificate.
 
-They compute what :mod:`fracpipe.hb.stability` computes with NumPy, which stays the reference
-(``floquet(..., kernel="numpy")``; a test checks that the two agree to 1e-12); they exist because
-the problems are small (n = N·K of a few dozen) and the NumPy path spends most of its time
-crossing into NumPy, a few dozen times per state.  Every loop here does, entry by entry and in
-the same order, the arithmetic of the NumPy expression it replaces:
+They compute what :mod:`fracpipe.hb.residual`, :mod:`fracpipe.hb.continuation` and
+:mod:`fracpipe.hb.stability` compute with NumPy, which stays the reference
+(``HBSystem(..., kernel="numpy")``, ``floquet(..., kernel="numpy")``; tests check that the two
+agree to 1e-12); they exist because the problems are small (a few dozen unknowns) and the NumPy
+path spends most of its time crossing into NumPy, dozens of times per continuation point:
 
+* :func:`hb_evaluate` — the residual R = L(Ω)x + N(x) − F̄f, ∂R/∂x and ∂R/∂Ω; the projection of
+  ∂N/∂ψ(θ) is assembled from its harmonics 0 … 2H (products of cosines and sines are sums of
+  cosines and sines, exact at the samples);
+* :func:`hb_correct`, :func:`hb_tangent` — the continuation's bordered Newton corrector (in Ω or
+  in F̄) and its tangent, one call each;
+* :func:`hill_coupling` — Hill's coupling Ĵ_{k−l} from the state (a DFT of ∂N/∂ψ at the samples);
 * :func:`hill_matrices` — T(λ) = Ĵ + blockdiag_k Q(λ + ikw) and T′(λ), with
   Q(s) = s²I + sG + C₁ + s^α C₃ and Q′(s) = 2sI + G + αs^α C₃/s (``Model._dynamic``; s^α on the
   principal branch, |s|^α e^{iαπ/2} on the positive imaginary axis, Eq. (29));
 * :func:`refine` — Ruhe's Newton iteration on each eigenpair (``stability._refine``);
-* :func:`dlogdet` — tr(T⁻¹T′) − Σ_j 1/(λ − λ_j) at the quadrature nodes (``stability._dlogdet``);
+* :func:`dlogdet` — tr(T⁻¹T′) − Σ_j 1/(λ − λ_j) at the quadrature nodes (``stability._dlogdet``),
+  from the diagonal blocks of T⁻¹ only (T′ is block diagonal);
+* :func:`winding` — the certificate's adaptive quadrature and phase count (``stability._winding``);
 * :func:`phase` — the sign of det T (``numpy.linalg.slogdet``).
 
+The results agree with the NumPy path to rounding, not bit for bit (another order of the sums).
 The linear algebra is a small LU factorisation with partial pivoting written here (LAPACK
 through numba compiles for tens of seconds and costs more than the solve at these sizes).  An
 exactly singular T (an exact root on a node) is reported, not raised: Newton's method then
