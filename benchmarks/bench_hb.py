@@ -44,7 +44,7 @@ import numpy as np
 
 from fracpipe import Model, Params, hb, primary
 from fracpipe.simulate import steady_response
-from timing import best_of
+from timing import alternately, best_of
 
 BASE = Params(eps=0.005, gamma=1.0, chi=1.0, eta_bar=1.0, beta=0.7, u=2.0, alpha=0.3, xi0=0.5)
 F_P, SIGMA = 150.0, (-0.4, 0.25)
@@ -98,10 +98,7 @@ def bench_floquet(curve):
             prev = hb.floquet(st, prev, kernel=kernel)
         return prev
 
-    times = {"numba": float("inf"), "numpy": float("inf")}
-    for _ in range(3):
-        for k in times:
-            times[k] = min(times[k], best_of(run, k)[1])
+    times = alternately(run, ("numba", "numpy"))
     print(f"Floquet analysis of the {len(states)} states: compiled kernels {times['numba']:.3f} s, "
           f"NumPy reference {times['numpy']:.3f} s", flush=True)
     return times["numba"] / len(states) * 1e6, times["numpy"] / times["numba"]
@@ -121,10 +118,7 @@ def bench_residual(curve):
             sysm._cache.clear()                      # Ω changes at every corrector iteration
             sysm.evaluate_all(s.x, s.Omega, s.F)
 
-    times = {"numba": float("inf"), "numpy": float("inf")}
-    for _ in range(3):
-        for k in times:
-            times[k] = min(times[k], best_of(run, k)[1])
+    times = alternately(run, ("numba", "numpy"))
     print(f"residual, Jacobian and dR/dOmega at the {len(states)} states: compiled {times['numba'] * 1e3:.2f} ms, "
           f"NumPy reference {times['numpy'] * 1e3:.2f} ms", flush=True)
     return times["numpy"] / times["numba"]

@@ -10,3 +10,13 @@ def best_of(fn, *args, repeat=1):
         out = fn(*args)
         best = min(best, time.perf_counter() - t0)
     return out, best
+
+
+def alternately(fn, options, repeat=3):
+    """``{option: seconds}``: the shortest of ``repeat`` runs of ``fn(option)`` for each option,
+    the options run in turn within each round (so that a machine that drifts slows all alike)."""
+    times = {o: float("inf") for o in options}
+    for _ in range(repeat):
+        for o in options:
+            times[o] = min(times[o], best_of(fn, o)[1])
+    return times

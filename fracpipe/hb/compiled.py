@@ -247,25 +247,35 @@ def _trace(T, piv, dinv, y, lam, k, w, I, G, C3, alpha):
 
 
 @_jit
+def _dlog_one(T, piv, dinv, y, z, known, k, w, J, I, G, C1, C3, alpha):
+    """tr(T(z)⁻¹T′(z)) − Σ_j 1/(z − λ_j) at one node (T, piv, dinv, y: workspace); (value, ok),
+    ``ok`` False if T is exactly singular."""
+    n = T.shape[0]
+    _fill(T, T, z, k, w, J, I, G, C1, C3, alpha, False)
+    if not _lu(T, piv):
+        return 0j, False
+    for i in range(n):
+        dinv[i] = 1.0 / T[i, i]
+    g = _trace(T, piv, dinv, y, z, k, w, I, G, C3, alpha)
+    for j in range(known.size):
+        g -= 1.0 / (z - known[j])
+    return g, True
+
+
+@_jit
 def dlogdet(z, known, k, w, J, I, G, C1, C3, alpha):
     """tr(T(z)⁻¹T′(z)) − Σ_j 1/(z − λ_j) for each node z; (values, ok), ``ok`` False if a T was
     exactly singular."""
     n = J.shape[0]
     out = np.empty(z.size, np.complex128)
     T = np.empty((n, n), np.complex128)
-    dT = np.zeros((1, 1), np.complex128)
     piv = np.empty(n, np.int64)
     y = np.empty(n, np.complex128)
     dinv = np.empty(n, np.complex128)
     for b in range(z.size):
-        _fill(T, dT, z[b], k, w, J, I, G, C1, C3, alpha, False)
-        if not _lu(T, piv):
+        g, ok = _dlog_one(T, piv, dinv, y, z[b], known, k, w, J, I, G, C1, C3, alpha)
+        if not ok:
             return out, False
-        for i in range(n):
-            dinv[i] = 1.0 / T[i, i]
-        g = _trace(T, piv, dinv, y, z[b], k, w, I, G, C3, alpha)
-        for j in range(known.size):
-            g -= 1.0 / (z[b] - known[j])
         out[b] = g
     return out, True
 
@@ -318,15 +328,10 @@ def winding(za, zb, known, tol, max_levels, max_bad, gx, gwk, gwg, k, w, J, I, G
             sk = 0j
             sg = 0j
             for q in range(ng):
-                zq = mid + half * gx[q]
-                _fill(T, T, zq, k, w, J, I, G, C1, C3, alpha, False)
-                if not _lu(T, piv):
+                gq, ok_q = _dlog_one(T, piv, dinv, y, mid + half * gx[q], known, k, w, J, I, G, C1, C3,
+                                     alpha)
+                if not ok_q:
                     return 1, 0.0, 0.0
-                for i in range(n):
-                    dinv[i] = 1.0 / T[i, i]
-                gq = _trace(T, piv, dinv, y, zq, k, w, I, G, C3, alpha)
-                for j in range(known.size):
-                    gq -= 1.0 / (zq - known[j])
                 sk += gwk[q] * gq
                 sg += gwg[q] * gq
             kq = half * sk
@@ -420,24 +425,46 @@ def phase(z, k, w, J, I, G, C1, C3, alpha):
     n = J.shape[0]
     out = np.empty(z.size, np.complex128)
     T = np.empty((n, n), np.complex128)
-    dT = np.zeros((n, n), np.complex128)
     piv = np.empty(n, np.int64)
     for b in range(z.size):
-        _fill(T, dT, z[b], k, w, J, I, G, C1, C3, alpha, False)
-        if not _lu(T, piv):
-            out[b] = 0
-            continue
-        sign = 1.0 + 0j
-        for i in range(n):
-            if piv[i] != i:
-                sign = -sign
-            d = T[i, i]
-            sign *= d / abs(d)
-        out[b] = sign
+        out[b] = _phase_one(T, piv, z[b], k, w, J, I, G, C1, C3, alpha)
     return out
 
 
 # ---------------------------------------------------------------------- the harmonic balance
+@_jit
+def _cubic_samples(x, E, kappa, B, want_J):
+    """The stretching cubic κ(ψᵀBψ)Bψ at the samples ψ(θ_t) = E x (``Stretching.force``) and, if
+    ``want_J``, its tangent κ[(ψᵀBψ)B + 2(Bψ)(Bψ)ᵀ] (``Stretching.tangent``): (n_t, N), (n_t, N, N)."""
+    N = B.shape[0]
+    nt, M = E.shape
+    psi = np.zeros((nt, N))
+    for t in range(nt):
+        for j in range(N):
+            acc = 0.0
+            for q in range(M):
+                acc += E[t, q] * x[j * M + q]
+            psi[t, j] = acc
+    f = np.empty((nt, N))
+    Jt = np.empty((nt, N, N))
+    Bp = np.empty(N)
+    for t in range(nt):
+        for l in range(N):
+            acc = 0.0
+            for i in range(N):
+                acc += psi[t, i] * B[i, l]
+            Bp[l] = acc
+        st = 0.0
+        for i in range(N):
+            st += psi[t, i] * Bp[i]
+        for i in range(N):
+            f[t, i] = kappa * st * Bp[i]
+            if want_J:
+                for l in range(N):
+                    Jt[t, i, l] = kappa * (st * B[i, l] + 2.0 * Bp[i] * Bp[l])
+    return f, Jt
+
+
 @_jit
 def hb_evaluate(x, Omega, F, nu, E, P, trig, fvec, I, G, C1, C3, alpha, kappa, B, want_J, want_dO):
     """The harmonic-balance residual R(x) = L(Ω)x + N(x) − F̄f, its Jacobian ∂R/∂x (if
@@ -484,31 +511,7 @@ def hb_evaluate(x, Omega, F, nu, E, P, trig, fvec, I, G, C1, C3, alpha, kappa, B
                     dL = (2.0 * s * I[j, m] + G[j, m] + alpha * frac / s) * (1j * kk / nu)
                     Rp[ra] += dL.real * x[ca] + dL.imag * x[cb]
                     Rp[rb] += -dL.imag * x[ca] + dL.real * x[cb]
-    # the cubic by alternating frequency and time: samples, force, harmonics
-    psi = np.zeros((nt, N))
-    for t in range(nt):
-        for j in range(N):
-            acc = 0.0
-            for q in range(M):
-                acc += E[t, q] * x[j * M + q]
-            psi[t, j] = acc
-    f = np.empty((nt, N))
-    Jt = np.empty((nt, N, N))
-    Bp = np.empty(N)
-    for t in range(nt):
-        for l in range(N):
-            acc = 0.0
-            for i in range(N):
-                acc += psi[t, i] * B[i, l]
-            Bp[l] = acc
-        st = 0.0
-        for i in range(N):
-            st += psi[t, i] * Bp[i]
-        for i in range(N):
-            f[t, i] = kappa * st * Bp[i]
-            if want_J:
-                for l in range(N):
-                    Jt[t, i, l] = kappa * (st * B[i, l] + 2.0 * Bp[i] * Bp[l])
+    f, Jt = _cubic_samples(x, E, kappa, B, want_J)         # the cubic at the samples (AFT)
     R = np.empty(n)
     big_l = 0.0
     big_n = 0.0
@@ -653,24 +656,7 @@ def hill_coupling(x, k, E, trig, kappa, B):
     N = B.shape[0]
     nt, M = E.shape
     H = (M - 1) // 2
-    Jt = np.empty((nt, N, N))
-    Bp = np.empty(N)
-    for t in range(nt):
-        for l in range(N):
-            Bp[l] = 0.0
-        for i in range(N):
-            acc = 0.0
-            for q in range(M):
-                acc += E[t, q] * x[i * M + q]
-            for l in range(N):
-                Bp[l] += acc * B[i, l]
-            Jt[t, i, 0] = acc                       # ψ_i, for the quadratic form below
-        st = 0.0
-        for i in range(N):
-            st += Jt[t, i, 0] * Bp[i]
-        for i in range(N):
-            for l in range(N):
-                Jt[t, i, l] = kappa * (st * B[i, l] + 2.0 * Bp[i] * Bp[l])
+    _, Jt = _cubic_samples(x, E, kappa, B, True)
     Jm = np.empty((2 * H + 1, N, N), np.complex128)
     for m in range(2 * H + 1):
         for i in range(N):
