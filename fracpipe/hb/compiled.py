@@ -562,6 +562,12 @@ def hb_evaluate(x, Omega, F, nu, E, P, trig, fvec, I, G, C1, C3, alpha, kappa, B
     return R, J, Rp, scale
 
 
+#: the bordered systems above this size go to LAPACK (``np.linalg.solve`` in compiled code), the
+#: smaller ones to the compiled LU (time of the compiled LU over LAPACK's, one core, side by side:
+#: 0.87, 1.16, 2.45, 3.29 and 7.40 at n = 16, 32, 64, 100 and 400)
+LAPACK_MIN_N = 32
+
+
 @_jit
 def _bordered_solve(Rx, Rp, xs, ps, last, rhs):
     """Solve [Rx·xs, Rp·ps; lastᵀ] d = rhs (the bordered system of the continuation, in the
@@ -574,6 +580,13 @@ def _bordered_solve(Rx, Rp, xs, ps, last, rhs):
         A[i, n] = Rp[i] * ps
     for j in range(n + 1):
         A[n, j] = last[j]
+    if n + 1 > LAPACK_MIN_N:
+        try:
+            d = np.linalg.solve(A, rhs)
+        except Exception:  # numba's solve raises on an exactly singular matrix
+            return False
+        rhs[:] = d
+        return True
     piv = np.empty(n + 1, np.int64)
     if not _lu(A, piv):
         return False
