@@ -313,6 +313,27 @@ def test_compiled_residual_agrees_with_the_numpy_reference(n_modes, period, H, s
         HBSystem(model, period, H, "fortran")
 
 
+@pytest.mark.parametrize("n", [12, 31, 32, 33, 90])
+def test_compiled_bordered_solve_on_both_sides_of_the_lapack_size(n):
+    # the continuation's bordered system [Rx xs, Rp ps; t] d = rhs: the compiled LU up to
+    # LAPACK_MIN_N unknowns, LAPACK above; both against NumPy on the assembled matrix, and an
+    # exactly singular system refused (False) on either side
+    from fracpipe.hb import compiled
+    rng = np.random.default_rng(n)
+    m = n - 1
+    Rx, Rp, t = rng.standard_normal((m, m)), rng.standard_normal(m), rng.standard_normal(n)
+    rhs = rng.standard_normal(n)
+    A = np.zeros((n, n))
+    A[:m, :m], A[:m, m], A[m] = 0.7 * Rx, 3.0 * Rp, t
+    d = rhs.copy()
+    assert compiled._bordered_solve(Rx, Rp, 0.7, 3.0, t, d)
+    np.testing.assert_allclose(d, np.linalg.solve(A, rhs), rtol=1e-9, atol=1e-12)
+    assert (n > compiled.LAPACK_MIN_N) == (n >= 33)
+    Rx[:, 0] = 0.0
+    t[0] = 0.0                                               # a zero column: exactly singular
+    assert not compiled._bordered_solve(Rx, Rp, 0.7, 3.0, t, rhs.copy())
+
+
 def test_statistics_on_a_grid_and_checks_at_exact_detunings_do_not_depend_on_the_steps():
     # compare.on_grid, peak_of and check_by_simulation solve their states at the given detunings:
     # two continuations with different steps give the same states (to the Newton tolerance), the

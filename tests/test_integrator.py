@@ -95,6 +95,24 @@ def test_two_mode_fractional_self_convergence_and_gl_agreement():
     np.testing.assert_allclose(gl, ys[-1], atol=2e-3)
 
 
+def test_gl_converges_at_second_order_on_coupled_modes_and_batches():
+    # the compiled reference integrator: two modes with the gyroscopic coupling and the cubic,
+    # a batch of two forcings; its error against a fine CQ run falls fourfold per halving,
+    # and each batch member equals its own run
+    m = Model(Params(alpha=0.4, u=2.5), n_modes=2, supports="clamped-pinned")
+    F, W, T = np.array([80.0, 20.0]), np.array([6.0, 9.0]), 8.0
+    y0, v0 = [[0.3, -0.05], [0.1, 0.02]], [[0.0, 0.4], [-0.3, 0.0]]
+    ref = integrate(m, T, T / 2**15, F=F, Omega=W, y0=y0, v0=v0).y[-1]
+    runs = [integrate(m, T, T / n, method="gl", F=F, Omega=W, y0=y0, v0=v0).y[-1]
+            for n in (2**10, 2**11, 2**12)]
+    errs = [np.abs(y - ref).max() for y in runs]
+    assert errs[-1] < 1e-3
+    assert errs[0] / errs[1] == pytest.approx(4, rel=0.25) and errs[1] / errs[2] == pytest.approx(4, rel=0.25)
+    for b in range(2):
+        one = integrate(m, T, T / 2**12, method="gl", F=F[b], Omega=W[b], y0=[y0[b]], v0=[v0[b]]).y[-1, 0]
+        np.testing.assert_allclose(runs[-1][b], one, rtol=1e-12, atol=1e-14)
+
+
 def test_batch_equals_individual_runs():
     m = Model(Params(alpha=0.6), n_modes=2)
     W = np.array([6.5, 6.9, 7.3])
