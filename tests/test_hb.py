@@ -334,6 +334,28 @@ def test_compiled_bordered_solve_on_both_sides_of_the_lapack_size(n):
     assert not compiled._bordered_solve(Rx, Rp, 0.7, 3.0, t, rhs.copy())
 
 
+@pytest.mark.parametrize("n_modes, period, H", [(1, 1, 7), (2, 3, 9), (3, 1, 8)])
+def test_compiled_newton_agrees_with_the_numpy_iterations(n_modes, period, H):
+    # fracpipe.hb.solve.newton runs compiled for kernel="numba" (one call of hb_newton, LAPACK
+    # above 32 unknowns) and in NumPy for kernel="numpy": from one start both reach the same
+    # state, each an HB solution to the tolerance; a start they cannot converge from fails alike
+    from fracpipe.hb.residual import HBSystem
+    from fracpipe.hb.solve import ConvergenceError, newton
+    model = Model(Params(alpha=0.4, u=2.0), n_modes=n_modes)
+    fast, ref = HBSystem(model, period, H), HBSystem(model, period, H, "numpy")
+    Omega, F = 1.05 * float(model.omega[0]) * period, 60.0
+    x0 = fast.linear_solution(Omega, F)
+    xf, rf, _ = newton(fast, x0, Omega, F, 1e-11)
+    xr, rn, _ = newton(ref, x0, Omega, F, 1e-11)
+    assert rf <= 1e-11 and rn <= 1e-11
+    assert np.max(np.abs(xf - xr)) <= 1e-9 * np.max(np.abs(xr))
+    R, _, sc = ref.evaluate(xf, Omega, F, jacobian=False)
+    assert np.max(np.abs(R)) / sc <= 1e-11
+    for system in (fast, ref):
+        with pytest.raises(ConvergenceError, match="did not converge"):
+            newton(system, 40.0 * x0 + 1.0, Omega, F, 1e-11, maxiter=1)
+
+
 def test_statistics_on_a_grid_and_checks_at_exact_detunings_do_not_depend_on_the_steps():
     # compare.on_grid, peak_of and check_by_simulation solve their states at the given detunings:
     # two continuations with different steps give the same states (to the Newton tolerance), the

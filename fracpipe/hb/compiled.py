@@ -11,6 +11,7 @@ path spends most of its time crossing into NumPy, dozens of times per continuati
 * :func:`hb_evaluate` — the residual R = L(Ω)x + N(x) − F̄f, ∂R/∂x and ∂R/∂Ω; the projection of
   ∂N/∂ψ(θ) is assembled from its harmonics 0 … 2H (products of cosines and sines are sums of
   cosines and sines, exact at the samples);
+* :func:`hb_newton` — Newton's method at fixed (Ω, F̄) (``solve.newton``), one call;
 * :func:`hb_correct`, :func:`hb_tangent` — the continuation's bordered Newton corrector (in Ω or
   in F̄) and its tangent, one call each;
 * :func:`hill_coupling` — Hill's coupling Ĵ_{k−l} from the state (a DFT of ∂N/∂ψ at the samples);
@@ -24,8 +25,9 @@ path spends most of its time crossing into NumPy, dozens of times per continuati
 * :func:`phase` — the sign of det T (``numpy.linalg.slogdet``).
 
 The results agree with the NumPy path to rounding, not bit for bit (another order of the sums).
-The linear algebra is a small LU factorisation with partial pivoting written here (LAPACK
-through numba compiles for tens of seconds and costs more than the solve at these sizes).  An
+The linear algebra is a small LU factorisation with partial pivoting written here, which beats
+LAPACK (called through numba) at these sizes; only the real systems of the harmonic balance
+above :data:`LAPACK_MIN_N` unknowns (several modes, many harmonics) go to LAPACK.  An
 exactly singular T (an exact root on a node) is reported, not raised: Newton's method then
 falls back to the NumPy path (which takes least squares there), the certificate's integrand
 is then not finite, as on the NumPy path, and the phase is 0, as ``slogdet`` gives.
@@ -38,7 +40,7 @@ import math
 import numba as nb
 import numpy as np
 
-__all__ = ["hb_evaluate", "hb_correct", "hb_tangent", "hill_matrices", "refine", "dlogdet", "phase",
+__all__ = ["hb_evaluate", "hb_newton", "hb_correct", "hb_tangent", "hill_matrices", "refine", "dlogdet", "phase",
            "winding", "hill_coupling"]
 
 _jit = nb.njit(cache=True, error_model="numpy")
@@ -562,10 +564,30 @@ def hb_evaluate(x, Omega, F, nu, E, P, trig, fvec, I, G, C1, C3, alpha, kappa, B
     return R, J, Rp, scale
 
 
-#: the bordered systems above this size go to LAPACK (``np.linalg.solve`` in compiled code), the
-#: smaller ones to the compiled LU (time of the compiled LU over LAPACK's, one core, side by side:
+#: the real systems of the harmonic balance (Newton's method, the continuation's bordered
+#: systems) above this size go to LAPACK (``np.linalg.solve`` in compiled code), the smaller
+#: ones to the compiled LU (time of the compiled LU over LAPACK's, one core, side by side:
 #: 0.87, 1.16, 2.45, 3.29 and 7.40 at n = 16, 32, 64, 100 and 400)
 LAPACK_MIN_N = 32
+
+
+@_jit
+def _dense_solve(A, rhs):
+    """Solve A d = rhs in place in ``rhs`` (``A`` is overwritten), by LAPACK above
+    :data:`LAPACK_MIN_N` unknowns and by the compiled LU below; False if A is exactly singular."""
+    n = A.shape[0]
+    if n > LAPACK_MIN_N:
+        try:
+            d = np.linalg.solve(A, rhs)
+        except Exception:  # numba's solve raises on an exactly singular matrix
+            return False
+        rhs[:] = d
+        return True
+    piv = np.empty(n, np.int64)
+    if not _lu(A, piv):
+        return False
+    _lu_solve(A, piv, rhs.reshape(n, 1))
+    return True
 
 
 @_jit
@@ -580,18 +602,59 @@ def _bordered_solve(Rx, Rp, xs, ps, last, rhs):
         A[i, n] = Rp[i] * ps
     for j in range(n + 1):
         A[n, j] = last[j]
-    if n + 1 > LAPACK_MIN_N:
-        try:
-            d = np.linalg.solve(A, rhs)
-        except Exception:  # numba's solve raises on an exactly singular matrix
-            return False
-        rhs[:] = d
-        return True
-    piv = np.empty(n + 1, np.int64)
-    if not _lu(A, piv):
-        return False
-    _lu_solve(A, piv, rhs.reshape(n + 1, 1))
-    return True
+    return _dense_solve(A, rhs)
+
+
+@_jit
+def hb_newton(x0, Omega, F, tol, maxiter, nu, E, P, trig, fvec, I, G, C1, C3, alpha, kappa, B):
+    """Damped Newton iterations on R(x) = 0 at fixed (Ω, F̄), as ``solve.newton`` does them: the
+    Newton step, halved up to 12 times until the scaled residual ‖R‖∞/scale falls (or is below
+    ``tol``).  Returns (status, x, scaled residual, iterations): status 0 converged, 1 not within
+    ``maxiter`` steps, 2 no step along the Newton direction lowers the residual, 3 an exactly
+    singular Jacobian (the NumPy path takes least squares there)."""
+    n = x0.size
+    x = x0.copy()
+    R, J, _, sc = hb_evaluate(x, Omega, F, nu, E, P, trig, fvec, I, G, C1, C3, alpha, kappa, B, True, False)
+    rr = _maxabs(R) / sc
+    dx = np.empty(n)
+    xn = np.empty(n)
+    for it in range(maxiter):
+        if rr <= tol:
+            return 0, x, rr, it
+        for i in range(n):
+            dx[i] = -R[i]
+        if not _dense_solve(J, dx):
+            return 3, x, rr, it
+        t = 1.0
+        accepted = False
+        for _ in range(12):
+            for i in range(n):
+                xn[i] = x[i] + t * dx[i]
+            Rn, Jn, _, scn = hb_evaluate(xn, Omega, F, nu, E, P, trig, fvec, I, G, C1, C3, alpha, kappa, B,
+                                         True, False)
+            rrn = _maxabs(Rn) / scn
+            if math.isfinite(rrn) and (rrn < rr or rrn <= tol):
+                accepted = True
+                break
+            t *= 0.5
+        if not accepted:
+            return 2, x, rr, it
+        x[:] = xn
+        R, J, rr = Rn, Jn, rrn
+    return (0 if rr <= tol else 1), x, rr, maxiter
+
+
+@_jit
+def _maxabs(v):
+    """max |v_i|, NaN if any v_i is NaN (as NumPy's max)."""
+    big = 0.0
+    for i in range(v.size):
+        a = abs(v[i])
+        if a != a:
+            return a
+        if a > big:
+            big = a
+    return big
 
 
 @_jit

@@ -24,6 +24,7 @@ The unknowns of mode j are stored in row j of an (N, 2H+1) array ``[a0, a1 … a
 """
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -41,6 +42,24 @@ KERNELS = ("numba", "numpy")
 def n_samples(H):
     """Phases of the time grid: a power of two ≥ 4H + 2 (the cubic's harmonics up to 3H do not alias onto 0 … H)."""
     return int(max(8, 2 ** int(np.ceil(np.log2(4 * H + 2)))))
+
+
+@functools.lru_cache(maxsize=128)
+def _grid(H):
+    """The time grid of harmonics 0 … H, read-only and shared by every system of that H: the
+    synthesis E (n_t, 2H+1) = [1, cos kθ_t, sin kθ_t], the analysis P (2H+1, n_t) and the
+    cosines and sines of rθ_t, r = 0 … 2H, shape (2, 2H+1, n_t) (the compiled Jacobian's)."""
+    nt = n_samples(H)
+    th = 2.0 * np.pi * np.arange(nt) / nt
+    k = np.arange(1, H + 1)
+    E = np.concatenate([np.ones((nt, 1)), np.cos(np.outer(th, k)), np.sin(np.outer(th, k))], axis=1)
+    P = E.T * (2.0 / nt)
+    P[0] /= 2.0
+    rth = np.outer(np.arange(2 * H + 1), 2.0 * np.pi * np.arange(nt) / nt)
+    trig = np.stack([np.cos(rth), np.sin(rth)])
+    for v in (E, P, trig):
+        v.setflags(write=False)
+    return E, P, trig
 
 
 @dataclass(frozen=True)
@@ -75,16 +94,11 @@ class HBSystem:
             raise ValueError(f"kernel must be one of {', '.join(map(repr, KERNELS))}, got {self.kernel!r}")
         if H < nu:
             raise ValueError(f"H={H} must be at least the forcing harmonic {nu}")
-        nt = n_samples(H)
-        th = 2.0 * np.pi * np.arange(nt) / nt
-        k = np.arange(1, H + 1)
-        E = np.concatenate([np.ones((nt, 1)), np.cos(np.outer(th, k)), np.sin(np.outer(th, k))], axis=1)
-        P = E.T * (2.0 / nt)
-        P[0] /= 2.0
+        E, P, _ = _grid(H)
         f = np.zeros((self.model.n_modes, 2 * H + 1))
         f[:, nu] = np.asarray(self.model.force_shape)          # f cos(νθ): the cosine coefficient of harmonic ν
+        f.setflags(write=False)
         for name, v in (("E", E), ("P", P), ("fvec", f)):
-            v.setflags(write=False)
             object.__setattr__(self, name, v)
 
     # ------------------------------------------------------------------ sizes and layout
@@ -196,10 +210,8 @@ class HBSystem:
         I, C1, C3 = m._matrices
         st = m.stretching
         # writable float copies: one compiled signature whatever the flags of the model's arrays
-        nt = self.E.shape[0]
-        rth = np.outer(np.arange(2 * self.H + 1), 2.0 * np.pi * np.arange(nt) / nt)
-        trig = np.stack([np.cos(rth), np.sin(rth)])
-        return (int(self.period), np.array(self.E), np.array(self.P), trig, np.array(self.fvec),
+        trig = _grid(self.H)[2]
+        return (int(self.period), np.array(self.E), np.array(self.P), np.array(trig), np.array(self.fvec),
                 np.array(I, float), np.array(m.gyro, float), np.array(C1, float), np.array(C3, float),
                 float(m.params.alpha), float(st.kappa), np.array(st.B, float))
 

@@ -20,6 +20,7 @@ import numpy as np
 
 from .. import checks
 from ..model.galerkin import Model
+from . import compiled
 from .residual import HBSystem
 
 __all__ = ["PeriodicState", "solve", "newton", "HARMONIC_TOL", "H_MAX", "TOL_MIN"]
@@ -40,12 +41,27 @@ class ConvergenceError(ValueError):
 def newton(system: HBSystem, x, Omega, F, tol=1e-10, maxiter=40):
     """Damped Newton iterations on R(x) = 0; returns (x, scaled residual, iterations).
 
+    With the compiled kernel (``system.kernel == "numba"``) the iterations run in one call of
+    :func:`fracpipe.hb.compiled.hb_newton`; an exactly singular Jacobian there hands over to the
+    NumPy iterations below, which take least squares for that step.
+
     Raises
     ------
     ConvergenceError
         If the scaled residual ‖R‖∞/scale is still above ``tol`` after ``maxiter`` steps.
     """
     x = np.array(x, float, copy=True)
+    if system.kernel == "numba":
+        status, xc, rr, it = compiled.hb_newton(x, float(Omega), float(F), float(tol), int(maxiter), *system._args)
+        if status == 0:
+            return xc, float(rr), int(it)
+        if status == 1:
+            raise ConvergenceError(f"Newton's method did not converge at Omega={Omega:.6g}: scaled residual "
+                                   f"{rr:.2e} > {tol:g} after {maxiter} iterations")
+        if status == 2:
+            raise ConvergenceError(f"Newton's method stalled at Omega={Omega:.6g}: no step along the Newton "
+                                   f"direction lowers the scaled residual {rr:.2e}")
+        # status 3, an exactly singular Jacobian: the NumPy iteration below takes least squares there
     r, J, sc = system.evaluate(x, Omega, F)
     rr = float(np.max(np.abs(r))) / sc
     for it in range(maxiter):
@@ -166,7 +182,9 @@ def _solve_adaptive(model, F, Omega, period, x0_complex, H, adaptive, tol, harmo
         x0 = system.from_complex(x0_complex)
         x, rr, _ = newton(system, x0, Omega, F, tol)
         if not adaptive or _tail(system, x) <= harmonic_tol:
-            return PeriodicState(model, float(F), float(Omega), period, x, H, rr)
+            st = PeriodicState(model, float(F), float(Omega), period, x, H, rr)
+            st.__dict__["system"] = system           # its cached system: the one just solved in
+            return st
         if H >= H_MAX:
             raise ConvergenceError(f"{H_MAX} harmonics do not resolve the response at Omega={Omega:.6g} to "
                                    f"{harmonic_tol:g} (tail {_tail(system, x):.2e}): is it periodic?")
