@@ -113,6 +113,38 @@ def test_gl_converges_at_second_order_on_coupled_modes_and_batches():
         np.testing.assert_allclose(runs[-1][b], one, rtol=1e-12, atol=1e-14)
 
 
+def test_a_periodic_history_start_removes_the_memory_transient():
+    # started on an HB state with its own past (the Liouville-Weyl start, history=), the run's
+    # first ten periods carry no memory transient: they are off the HB amplitude by the
+    # discretisation only (second order in the step), where a Caputo start from the same state
+    # (the past at rest) is off by an h-independent 0.27 %; later both reach the same discrete
+    # steady state; the FFT far memory gives the same run
+    from fracpipe import hb
+    from fracpipe.simulate.steady import harmonic
+    m = Model(Params(alpha=0.5), n_modes=1)
+    st = hb.solve(m, 100.0, float(m.omega[0]) + 0.05)
+    y0, v0 = st.initial_state()
+    T, a_hb, past = 2 * np.pi / st.Omega, st.amplitude(1, 1), (st.Omega / st.period, st.harmonics)
+
+    def run(spp, periods, **kw):
+        sol = integrate(m, periods * T, T / spp, F=100.0, Omega=st.Omega, y0=[y0], v0=[v0], **kw)
+        first = harmonic(sol.t[:10 * spp], sol.y[:10 * spp, 0, 0], st.Omega)
+        last = harmonic(sol.t[-10 * spp - 1:-1], sol.y[-10 * spp - 1:-1, 0, 0], st.Omega)
+        return abs(first) / a_hb - 1, abs(last) / a_hb - 1, sol.y[:, 0, 0]
+
+    e128, _, _ = run(128, 10, history=past)
+    e256, end_h, y_h = run(256, 300, history=past)
+    rest, end_r, _ = run(256, 300)
+    assert abs(e256) < 1e-4 and abs(e128 / e256) > 3.0
+    assert abs(rest) > 20 * abs(e256) and abs(rest) > 2e-3
+    assert abs(end_h - end_r) < 1e-5 * (1 + abs(end_r))
+    y_fft = run(256, 300, history=past, memory="fft")[2]
+    np.testing.assert_allclose(y_fft, y_h, rtol=0, atol=1e-9 * np.max(np.abs(y_h)))
+    for bad in ((0.0, st.harmonics), (st.Omega, st.harmonics[:, :0]), "past", (st.Omega, [[np.nan]])):
+        with pytest.raises(ValueError, match="history"):
+            integrate(m, T, T / 64, F=100.0, Omega=st.Omega, history=bad)
+
+
 def test_batch_equals_individual_runs():
     m = Model(Params(alpha=0.6), n_modes=2)
     W = np.array([6.5, 6.9, 7.3])

@@ -38,7 +38,7 @@ from scipy import fft, special
 from .. import checks
 
 __all__ = ["bdf2_weights", "starting_exponents", "starting_weights", "SumOfExponentials", "FarMemory", "relaxation",
-           "step_cq", "MEMORIES"]
+           "step_cq", "periodic_history", "MEMORIES"]
 
 
 def bdf2_weights(alpha: float, n: int) -> np.ndarray:
@@ -433,7 +433,40 @@ class FarMemory:
             L *= 2
 
 
-def step_cq(model, n, h, F, Omega, y0, v0, *, b0=64, tol=1e-12, exponents=None, memory="soe"):
+def periodic_history(alpha, w, h, n, y0, frequency, harmonics):
+    r"""The share of a periodic past in the memory sums of :func:`step_cq`, shape (n + 1, B, N).
+
+    If ψ(t) = p(t) = Re Σ_k c_k e^{ikwt} for t < 0 (``frequency`` w, ``harmonics`` c of shape
+    (K + 1, N)), the BDF2 rule of the derivative at step j, h^{−α} Σ_{m ≥ 0} ω_m (ψ_{j−m} − ψ_0),
+    has the terms m > j from the past.  Their sum is
+    :math:`e_j = W_j - \sum_{m=0}^{j}\omega_m(p_{j-m} - \psi_0)`, where
+    :math:`W_j = \mathrm{Re}\sum_k c_k\,\delta(e^{-ikwh})^\alpha e^{ikwt_j}` is the whole rule on the
+    periodic samples (δ(ζ) = 3/2 − 2ζ + ζ²/2, the weights' generating function; Σ ω_m = 0, so
+    the constant ψ_0 drops out of it), and the finite sum is one FFT convolution.  With this
+    past a state that is periodic under the Liouville–Weyl derivative (the harmonic balance's)
+    stays periodic up to the discretisation error instead of carrying the algebraically fading
+    transient of a Caputo start at t = 0.  ``w`` holds the BDF2 weights ω_0 … ω_n of D^α.
+    """
+    c = np.asarray(harmonics, complex)
+    k = np.arange(c.shape[0])
+    theta = k * frequency * h
+    z = np.exp(-1j * theta)
+    mult = np.zeros(k.size, complex)
+    mult[1:] = (1.5 - 2.0 * z[1:] + 0.5 * z[1:] ** 2) ** alpha          # δ(1)^α = 0 for k = 0
+    e = np.exp(1j * np.outer(h * np.arange(n + 1), k * frequency))     # (n + 1, K + 1)
+    p = (e @ c).real                                                   # (n + 1, N)
+    W = (e @ (mult[:, None] * c)).real
+    y0 = np.asarray(y0, float)                                         # (B, N)
+    nfft = fft.next_fast_len(2 * (n + 1), real=True)
+    sw = fft.rfft(w[: n + 1], nfft)
+    out = np.empty((n + 1,) + y0.shape)
+    for b in range(y0.shape[0]):
+        conv = fft.irfft(sw[:, None] * fft.rfft(p - y0[b], nfft, axis=0), nfft, axis=0)[: n + 1]
+        out[:, b] = W - conv
+    return out
+
+
+def step_cq(model, n, h, F, Omega, y0, v0, *, b0=64, tol=1e-12, exponents=None, memory="soe", history=None):
     r"""``n`` trapezoidal steps of size ``h`` of the N-mode Galerkin system (inputs validated).
 
     * ψ̈, ψ̇: the trapezoidal rule (Newmark average acceleration: no numerical damping of
@@ -443,7 +476,9 @@ def step_cq(model, n, h, F, Omega, y0, v0, *, b0=64, tol=1e-12, exponents=None, 
     * the memory: lags below ``b0`` summed directly in compiled code, longer lags by a sum
       of exponentials of the exact BDF2 weights (``memory="soe"``, O(N) time, error ~1e-13
       relative) or added blockwise by FFT convolution (``memory="fft"``, O(N log² N), exact up
-      to round-off; kept as a check).
+      to round-off; kept as a check);
+    * ``history`` (w, c): the motion before t = 0 is the periodic ψ(t) = Re Σ_k c_k e^{ikwt}
+      (the Liouville–Weyl start, :func:`periodic_history`), otherwise ψ ≡ ψ(0) there (Caputo).
 
     The first call compiles the stepping kernel (numba, cached on disk).
 
@@ -471,6 +506,9 @@ def step_cq(model, n, h, F, Omega, y0, v0, *, b0=64, tol=1e-12, exponents=None, 
     fsh = np.ascontiguousarray(model.force_shape, dtype=float)
     y0 = np.ascontiguousarray(y0, float)
     a0 = F[:, None] * fsh - v0 @ G.T - y0 @ C1.T - model.cubic_force(y0)
+    past = None if history is None else periodic_history(alpha, w, h, n, y0, *history)
+    if past is not None:
+        a0 = a0 - C3 * h ** (-alpha) * past[0]          # the fractional force of the past at t = 0
     Y = np.empty((n + 1, B, N))
     Y[0] = y0
     Y[1:s + 1] = y0
@@ -478,6 +516,9 @@ def step_cq(model, n, h, F, Omega, y0, v0, *, b0=64, tol=1e-12, exponents=None, 
     ha = h ** (-alpha)
     status = np.full(2, -1, dtype=np.int64)
     hist, use_hist, Sk, ck, ek, gk, far = far_memory(memory, alpha, w, b0, n, (B, N))
+    if past is not None:            # the past's share of every step's memory sum, added to the far memory
+        hist = past + (hist if use_hist else 0.0)
+        use_hist = True
     mem = (hist, use_hist, Sk, ck, ek, gk)
     ns = min(s, n)
     # starting block: the first s values enter every step through the starting weights;

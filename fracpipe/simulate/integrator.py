@@ -81,8 +81,26 @@ def _run_cq(model, n, h, F, Omega, y0, v0, **options):
     if isinstance(b0, bool) or not isinstance(b0, (int, np.integer)) or b0 < 64 or b0 & (b0 - 1):
         raise ValueError(f"b0={checks.show(b0)} must be a power of two >= 64")
     checks.choice(options.get("memory", "soe"), "memory", cq.MEMORIES)
+    if options.get("history") is not None:
+        options["history"] = _history(options["history"], model.n_modes)
     Y, V, status = cq.step_cq(model, n, h, F, Omega, y0, v0, **options)
     return Y, V, int(status[1]), int(status[0])
+
+
+def _history(history, N):
+    """``history`` checked: (w, c), a base frequency w > 0 and complex harmonics c of shape (K + 1, N)."""
+    if not isinstance(history, (tuple, list)) or len(history) != 2:
+        raise ValueError(f"history must be (frequency, harmonics): the past psi(t) = Re sum_k c_k exp(i k w t), "
+                         f"got {checks.show(history)}")
+    w = checks.real(history[0], "history frequency", 0.0, checks.FLOAT_LIMIT, lo_open=True)
+    c = np.asarray(history[1]) if not isinstance(history[1], (str, bytes)) else np.asarray(object())
+    if c.dtype.kind not in "iufc" or c.ndim != 2 or c.shape[1] != N or c.shape[0] < 1:
+        raise ValueError(f"history harmonics must be a complex array of shape (K + 1, {N}) (harmonics 0 ... K of "
+                         f"each mode), got {checks.show(history[1])}")
+    c = c.astype(complex)
+    if not np.all(np.isfinite(c)) or np.max(np.abs(c)) > checks.FLOAT_LIMIT:
+        raise ValueError(f"history harmonics must be finite, of magnitude at most {checks.FLOAT_LIMIT:g}")
+    return w, c
 
 
 def _run_gl(model, n, h, F, Omega, y0, v0):
@@ -92,7 +110,7 @@ def _run_gl(model, n, h, F, Omega, y0, v0):
 
 #: method name -> its :class:`Method` (resolved once per call of :func:`integrate`)
 METHODS = {
-    "cq": Method(_run_cq, 50_000_000, ("b0", "tol", "exponents", "memory"), 1),
+    "cq": Method(_run_cq, 50_000_000, ("b0", "tol", "exponents", "memory", "history"), 1),
     "gl": Method(_run_gl, 200_000, (), 2),
 }
 
@@ -190,7 +208,13 @@ def integrate(model: Model, t_end, dt, *, method="cq", F=0.0, Omega=0.0, y0=None
         Refuse runs that would need more bytes of arrays than this (default 4 GiB).
     **options
         ``"cq"`` only: ``b0`` (direct-memory length, a power of two ≥ 64), ``tol`` (Newton
-        tolerance), ``exponents`` (starting-weight exponents), ``memory`` ("soe" or "fft").
+        tolerance), ``exponents`` (starting-weight exponents), ``memory`` ("soe" or "fft"),
+        ``history`` (w, c): the motion before τ = 0 was ψ(τ) = Re Σ_k c_k e^{ikwτ}, c of shape
+        (K + 1, N) (a periodic state's harmonics, e.g. ``(state.Omega / state.period,
+        state.harmonics)`` of a harmonic-balance state, with y0, v0 its values at τ = 0): the
+        Liouville–Weyl start, in which that state is exactly periodic
+        (:func:`fracpipe.simulate.cq.periodic_history`); by default the past is at rest at ψ(0)
+        (the Caputo derivative from τ = 0).
 
     Returns
     -------
