@@ -453,9 +453,13 @@ def periodic_history(alpha, w, h, n, y0, frequency, harmonics):
     z = np.exp(-1j * theta)
     mult = np.zeros(k.size, complex)
     mult[1:] = (1.5 - 2.0 * z[1:] + 0.5 * z[1:] ** 2) ** alpha          # δ(1)^α = 0 for k = 0
-    e = np.exp(1j * np.outer(h * np.arange(n + 1), k * frequency))     # (n + 1, K + 1)
-    p = (e @ c).real                                                   # (n + 1, N)
-    W = (e @ (mult[:, None] * c)).real
+    t = h * np.arange(n + 1)
+    p = np.zeros((n + 1, c.shape[1]))                                  # one harmonic at a time:
+    W = np.zeros((n + 1, c.shape[1]))                                  # O(n N) memory, not O(n K)
+    for q in range(k.size):
+        e = np.exp(1j * (q * frequency) * t)[:, None]
+        p += (e * c[q]).real
+        W += (e * (mult[q] * c[q])).real
     y0 = np.asarray(y0, float)                                         # (B, N)
     nfft = fft.next_fast_len(2 * (n + 1), real=True)
     sw = fft.rfft(w[: n + 1], nfft)
