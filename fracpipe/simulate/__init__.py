@@ -18,7 +18,10 @@ Both integrate
 .. math:: \ddot\psi + G\dot\psi + C_1\psi + \psi\odot(K\psi^{\odot2})
           + C_3\,{}^C_0D^\alpha\psi = \bar F\,\varepsilon\phi(\xi_0)\cos\Omega\tau
 
-for a batch of (F̄, Ω) at once.  :func:`steady_response` and :func:`sweep` (in
+for a batch of (F̄, Ω) at once, the Caputo derivative taken from τ = 0 (the past at rest at
+ψ(0)); with ``history=(w, c)`` (``"cq"``) the past is the periodic motion Re Σ_k c_k e^{ikwτ}
+instead, the Liouville–Weyl start on which a harmonic-balance state is periodic
+(:func:`~fracpipe.simulate.cq.periodic_history`).  :func:`steady_response` and :func:`sweep` (in
 :mod:`~fracpipe.simulate.steady`) measure steady harmonics from such runs.
 
 Modules: ``integrator`` (:func:`integrate`, the method table :data:`METHODS` of
