@@ -137,6 +137,17 @@ def real_array(value, name, lo=None, hi=None, *, lo_open=False, hi_open=False, s
     return arr
 
 
+def complex_array(value, name) -> np.ndarray:
+    """A complex array whose every element is finite and of magnitude at most :data:`FLOAT_LIMIT`."""
+    arr = np.asarray(value) if not isinstance(value, (str, bytes)) and value is not None else np.asarray(object())
+    if arr.dtype.kind not in "iufc":
+        raise ValueError(f"{name}={show(value)} must be a complex number or an array of them")
+    arr = arr.astype(complex)
+    if not np.all(np.isfinite(arr)) or (arr.size and np.max(np.abs(arr)) > FLOAT_LIMIT):
+        raise ValueError(f"{name}={show(value)} must be finite, of magnitude at most {FLOAT_LIMIT:g}")
+    return arr
+
+
 def choice(value, name, options):
     """``value`` if it is one of ``options`` (compared as given), else a ValueError listing them."""
     try:

@@ -684,10 +684,7 @@ def hb_correct(z_pred, t, xs, ps, tol, maxiter, in_F, Omega, F, nu, E, P, trig, 
         else:
             R, J, Rp, sc = hb_evaluate(x, z[n] * ps, F, nu, E, P, trig, fvec, I, G, C1, C3, alpha, kappa, B,
                                        True, True)
-        big = 0.0
-        for i in range(n):
-            big = max(big, abs(R[i]))
-        rr = big / sc
+        rr = _maxabs(R) / sc
         g = 0.0
         for i in range(n + 1):
             g += t[i] * (z[i] - z_pred[i])

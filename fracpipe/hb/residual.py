@@ -24,9 +24,8 @@ The unknowns of mode j are stored in row j of an (N, 2H+1) array ``[a0, a1 … a
 """
 from __future__ import annotations
 
-import functools
 from dataclasses import dataclass, field
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import numpy as np
 
@@ -44,7 +43,7 @@ def n_samples(H):
     return int(max(8, 2 ** int(np.ceil(np.log2(4 * H + 2)))))
 
 
-@functools.lru_cache(maxsize=128)
+@lru_cache(maxsize=128)
 def _grid(H):
     """The time grid of harmonics 0 … H, read-only and shared by every system of that H: the
     synthesis E (n_t, 2H+1) = [1, cos kθ_t, sin kθ_t], the analysis P (2H+1, n_t) and the
@@ -55,7 +54,7 @@ def _grid(H):
     E = np.concatenate([np.ones((nt, 1)), np.cos(np.outer(th, k)), np.sin(np.outer(th, k))], axis=1)
     P = E.T * (2.0 / nt)
     P[0] /= 2.0
-    rth = np.outer(np.arange(2 * H + 1), 2.0 * np.pi * np.arange(nt) / nt)
+    rth = np.outer(np.arange(2 * H + 1), th)
     trig = np.stack([np.cos(rth), np.sin(rth)])
     for v in (E, P, trig):
         v.setflags(write=False)

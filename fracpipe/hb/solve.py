@@ -56,11 +56,9 @@ def newton(system: HBSystem, x, Omega, F, tol=1e-10, maxiter=40):
         if status == 0:
             return xc, float(rr), int(it)
         if status == 1:
-            raise ConvergenceError(f"Newton's method did not converge at Omega={Omega:.6g}: scaled residual "
-                                   f"{rr:.2e} > {tol:g} after {maxiter} iterations")
+            raise _not_converged(Omega, rr, tol, maxiter)
         if status == 2:
-            raise ConvergenceError(f"Newton's method stalled at Omega={Omega:.6g}: no step along the Newton "
-                                   f"direction lowers the scaled residual {rr:.2e}")
+            raise _stalled(Omega, rr)
         # status 3, an exactly singular Jacobian: the NumPy iteration below takes least squares there
     r, J, sc = system.evaluate(x, Omega, F)
     rr = float(np.max(np.abs(r))) / sc
@@ -80,13 +78,21 @@ def newton(system: HBSystem, x, Omega, F, tol=1e-10, maxiter=40):
                 break
             t *= 0.5
         else:                                    # no step lowers the residual: never accept a larger one
-            raise ConvergenceError(f"Newton's method stalled at Omega={Omega:.6g}: no step along the Newton "
-                                   f"direction lowers the scaled residual {rr:.2e}")
+            raise _stalled(Omega, rr)
         x, r, J, rr = xn, rn, Jn, rrn
     if rr <= tol:
         return x, rr, maxiter
-    raise ConvergenceError(f"Newton's method did not converge at Omega={Omega:.6g}: scaled residual {rr:.2e} > "
-                           f"{tol:g} after {maxiter} iterations")
+    raise _not_converged(Omega, rr, tol, maxiter)
+
+
+def _not_converged(Omega, rr, tol, maxiter):
+    return ConvergenceError(f"Newton's method did not converge at Omega={Omega:.6g}: scaled residual {rr:.2e} > "
+                            f"{tol:g} after {maxiter} iterations")
+
+
+def _stalled(Omega, rr):
+    return ConvergenceError(f"Newton's method stalled at Omega={Omega:.6g}: no step along the Newton direction "
+                            f"lowers the scaled residual {rr:.2e}")
 
 
 def _tail(system, x):

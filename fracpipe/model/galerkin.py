@@ -452,10 +452,4 @@ class Model:
 
 def _complex(s):
     """``s`` as a complex array if every member is a finite number of magnitude at most 1e100."""
-    arr = np.asarray(s) if not isinstance(s, (str, bytes)) and s is not None else np.asarray(object())
-    if arr.dtype.kind not in "iufc":
-        raise ValueError(f"s={checks.show(s)} must be a complex number or an array of them")
-    arr = arr.astype(complex)
-    if not np.all(np.isfinite(arr)) or (arr.size and np.max(np.abs(arr)) > checks.FLOAT_LIMIT):
-        raise ValueError(f"s={checks.show(s)} must be finite, of magnitude at most {checks.FLOAT_LIMIT:g}")
-    return arr
+    return checks.complex_array(s, "s")

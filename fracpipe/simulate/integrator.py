@@ -93,13 +93,10 @@ def _history(history, N):
         raise ValueError(f"history must be (frequency, harmonics): the past psi(t) = Re sum_k c_k exp(i k w t), "
                          f"got {checks.show(history)}")
     w = checks.real(history[0], "history frequency", 0.0, checks.FLOAT_LIMIT, lo_open=True)
-    c = np.asarray(history[1]) if not isinstance(history[1], (str, bytes)) else np.asarray(object())
-    if c.dtype.kind not in "iufc" or c.ndim != 2 or c.shape[1] != N or c.shape[0] < 1:
-        raise ValueError(f"history harmonics must be a complex array of shape (K + 1, {N}) (harmonics 0 ... K of "
-                         f"each mode), got {checks.show(history[1])}")
-    c = c.astype(complex)
-    if not np.all(np.isfinite(c)) or np.max(np.abs(c)) > checks.FLOAT_LIMIT:
-        raise ValueError(f"history harmonics must be finite, of magnitude at most {checks.FLOAT_LIMIT:g}")
+    c = checks.complex_array(history[1], "history harmonics")
+    if c.ndim != 2 or c.shape[1] != N or c.shape[0] < 1:
+        raise ValueError(f"history harmonics must have shape (K + 1, {N}) (harmonics 0 ... K of each mode), "
+                         f"got {c.shape}")
     return w, c
 
 
