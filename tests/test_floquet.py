@@ -250,3 +250,50 @@ def test_compiled_kernels_agree_with_the_numpy_reference():
     assert stability._hill(s4, "numba").n > stability.COMPILED_MAX_N
     assert stability._hill(s4, "numba").kernel == "numpy" and P.kernel == "numpy"
     assert stability._hill(st, "numba").kernel == "numba"
+
+
+def test_the_one_call_warm_start_is_the_step_by_step_path():
+    # compiled.floquet_warm does in one call what floquet's warm path does in steps (refine,
+    # place the strip, move into it, refine the moved, de-duplicate, wind, count): the same
+    # roots, strip and count, bit for bit, on every state of a curve through both folds and on
+    # the subharmonic pair (whose roots cross the strip's edges); a start that does not carry
+    # over (another state's roots) says so (status 1), and floquet then finds the cold verdict
+    from fracpipe.hb import compiled
+    c = primary(Model(Params(alpha=0.3), n_modes=2)).frequency_response(150.0, (-0.4, 0.25), method="hb",
+                                                                        ds_max=1 / 20)
+    low, high = _pair(0.6)
+    pairs = list(zip(c.source.states[:-1], c.source.states[1:])) + [(low, high), (high, low)]
+    seen = {0: 0, 1: 0}
+    for a, b in pairs:
+        prev = stability.floquet(a)
+        P = stability._hill(b)
+        rho = stability._rho(P)
+        margin = stability.MARGIN * (1.0 + P.w)
+        eps = 0.5 * margin
+        status, lams, V, cc, count = compiled.floquet_warm(
+            prev._track[1], np.ascontiguousarray(prev._track[2]), 30, rho, P.height, eps, margin, 1e-6,
+            0.2, stability._MAX_LEVELS, 2048, stability._GK_X, stability._GK_WK, stability._GK_WG, *P.args)
+        seen[status] += 1
+        # the steps, with the module's own helpers
+        l1, V1, ok = stability._refine(P, prev._track[1], prev._track[2], 30)
+        keep = ok & (l1.real < rho)
+        l1, V1 = l1[keep], V1[:, keep]
+        c1 = stability._place(P, l1)
+        l1, V1, moved = stability._into(P, l1, V1, c1)
+        if moved.any():
+            l2, V2, ok2 = stability._refine(P, l1[moved], V1[:, moved], 30)
+            l1[moved], V1[:, moved] = l2, V2
+            keep = ~moved
+            keep[moved] = ok2
+            l1, V1, _ = stability._into(P, l1[keep], V1[:, keep], c1)
+        l1, V1 = stability._distinct(l1, V1, 1e-6)
+        n1, why = stability._winding(P, c1, eps, rho, l1)
+        carried = ok.all() and l1.size == prev._track[1].size and n1 == np.sum(l1.real > margin)
+        assert status == (0 if carried else 1)
+        if status == 0:
+            assert np.array_equal(lams, l1) and np.array_equal(V, V1) and cc == c1 and count == n1
+        f = stability.floquet(b, prev)
+        cold = stability.floquet(b)
+        assert (f.stable, f.unstable) == (cold.stable, cold.unstable)
+        assert _match(f.exponents, cold.exponents) < 1e-9
+    assert seen[0] >= len(c.source.states) - 3 and seen[1] >= 2

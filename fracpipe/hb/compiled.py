@@ -22,6 +22,8 @@ path spends most of its time crossing into NumPy, dozens of times per continuati
 * :func:`dlogdet` — tr(T⁻¹T′) − Σ_j 1/(λ − λ_j) at the quadrature nodes (``stability._dlogdet``),
   from the diagonal blocks of T⁻¹ only (T′ is block diagonal);
 * :func:`winding` — the certificate's adaptive quadrature and phase count (``stability._winding``);
+* :func:`floquet_warm` — the whole warm-started analysis of a continuation step in one call
+  (refinement, strip, winding and count, as ``stability.floquet`` does them in steps);
 * :func:`phase` — the sign of det T (``numpy.linalg.slogdet``).
 
 The results agree with the NumPy path to rounding, not bit for bit (another order of the sums).
@@ -41,7 +43,7 @@ import numba as nb
 import numpy as np
 
 __all__ = ["hb_evaluate", "hb_newton", "hb_correct", "hb_tangent", "hill_matrices", "refine", "dlogdet", "phase",
-           "winding", "hill_coupling"]
+           "winding", "floquet_warm", "hill_coupling"]
 
 _jit = nb.njit(cache=True, error_model="numpy")
 
@@ -203,19 +205,19 @@ def refine(lams, V, k, w, J, I, G, C1, C3, alpha, steps):
 
 
 @_jit
-def _trace(T, piv, dinv, y, lam, k, w, I, G, C3, alpha):
+def _trace(T, piv, dinv, y, lam, k, w, I, G, C3, alpha, sas):
     """tr(T⁻¹T′) from the factors of :func:`_lu` (in ``T``, ``piv``), T′ = blockdiag_k Q′(λ + ikw).
 
     Only the diagonal blocks of T⁻¹ meet T′: column b of T⁻¹ is solved from the unit vector
     e_b (whose row swaps leave a unit vector, so the forward substitution starts at its one),
     and its back substitution stops at the first row of b's block.  ``dinv`` holds the
-    reciprocals of U's diagonal, ``y`` is workspace (n,)."""
+    reciprocals of U's diagonal, ``y`` is workspace (n,), ``sas`` the blocks' s^α (:func:`_dlog_one`)."""
     n = T.shape[0]
     N = I.shape[0]
     g = 0j
     for q in range(k.size):
         s = lam + 1j * k[q] * w
-        sa = _power(s, alpha)
+        sa = sas[q]
         o = q * N
         for bb in range(N):
             b = o + bb
@@ -253,12 +255,25 @@ def _dlog_one(T, piv, dinv, y, z, known, k, w, J, I, G, C1, C3, alpha):
     """tr(T(z)⁻¹T′(z)) − Σ_j 1/(z − λ_j) at one node (T, piv, dinv, y: workspace); (value, ok),
     ``ok`` False if T is exactly singular."""
     n = T.shape[0]
-    _fill(T, T, z, k, w, J, I, G, C1, C3, alpha, False)
+    N = I.shape[0]
+    # T(z) as _fill builds it, each block's s^α computed once for T and for the trace
+    sas = np.empty(k.size, np.complex128)
+    for i in range(n):
+        for j in range(n):
+            T[i, j] = J[i, j]
+    for q in range(k.size):
+        s = z + 1j * k[q] * w
+        sa = _power(s, alpha)
+        sas[q] = sa
+        o = q * N
+        for i in range(N):
+            for j in range(N):
+                T[o + i, o + j] += s * s * I[i, j] + s * G[i, j] + C1[i, j] + sa * C3[i, j]
     if not _lu(T, piv):
         return 0j, False
     for i in range(n):
         dinv[i] = 1.0 / T[i, i]
-    g = _trace(T, piv, dinv, y, z, k, w, I, G, C3, alpha)
+    g = _trace(T, piv, dinv, y, z, k, w, I, G, C3, alpha, sas)
     for j in range(known.size):
         g -= 1.0 / (z - known[j])
     return g, True
@@ -431,6 +446,187 @@ def phase(z, k, w, J, I, G, C1, C3, alpha):
     for b in range(z.size):
         out[b] = _phase_one(T, piv, z[b], k, w, J, I, G, C1, C3, alpha)
     return out
+
+
+@_jit
+def _place(lams, h):
+    """``stability._place``: the lower edge c of the strip, in the largest gap of the roots' heights."""
+    m = lams.size
+    if m == 0:
+        return -0.5 * h
+    y = np.empty(m)
+    for i in range(m):
+        y[i] = np.mod(lams[i].imag, h)
+    y = np.sort(y)
+    best, i_best = -1.0, 0
+    for i in range(m):
+        g = (y[i + 1] if i + 1 < m else y[0] + h) - y[i]
+        if g > best:
+            best, i_best = g, i
+    mid = y[i_best] + 0.5 * best
+    return mid - h * math.ceil(mid / h)
+
+
+@_jit
+def _into(lams, V, c, h, K, N):
+    """``stability._into``: the roots moved into [c, c + h) by whole periods, their vectors'
+    blocks shifted with them; (λ, V, moved)."""
+    m = lams.size
+    out = lams.copy()
+    W = V.copy()
+    moved = np.zeros(m, np.bool_)
+    for b in range(m):
+        j = int(math.floor((lams[b].imag - c) / h))
+        out[b] = lams[b] - 1j * h * j
+        if j != 0:
+            moved[b] = True
+            for i in range(K * N):
+                W[i, b] = 0
+            if 0 < j < K:
+                for i in range((K - j) * N):
+                    W[j * N + i, b] = V[i, b]
+            elif -K < j < 0:
+                for i in range((K + j) * N):
+                    W[i, b] = V[-j * N + i, b]
+    return out, W, moved
+
+
+@_jit
+def _distinct(lams, V, tol):
+    """``stability._distinct``: roots equal to ``tol`` (relative to 1 + |λ|) counted once."""
+    keep = np.zeros(lams.size, np.int64)
+    m = 0
+    for i in range(lams.size):
+        new = True
+        for q in range(m):
+            if not abs(lams[i] - lams[keep[q]]) > tol * (1.0 + abs(lams[i])):
+                new = False
+                break
+        if new:
+            keep[m] = i
+            m += 1
+    out = np.empty(m, np.complex128)
+    W = np.empty((V.shape[0], m), np.complex128)
+    for q in range(m):
+        out[q] = lams[keep[q]]
+        for i in range(V.shape[0]):
+            W[i, q] = V[i, keep[q]]
+    return out, W
+
+
+@_jit
+def floquet_warm(lams0, V0, steps, rho, height, eps, margin, same, tol, max_levels, max_bad, gx, gwk, gwg,
+                 k, w, J, I, G, C1, C3, alpha):
+    """The warm-started Floquet analysis of ``stability.floquet`` in one call: the previous
+    state's roots (λ, vectors) refined on this T, brought into the strip placed in their largest
+    gap (a shifted copy refined again), counted once, and the certificate's winding on the
+    rectangle [eps, rho] × [c, c + height) deflated by them (``stability._winding``, one edge
+    per side, ``stability._count``).
+
+    Returns (status, λ, V, c, count): status 0 when every root converged, none was lost and
+    the certificate counts exactly the roots found with Re λ > margin (``count`` of them);
+    1 when it does not (the caller runs the global search); 2 when a T was exactly singular
+    (the caller takes the NumPy path, whose least squares handles it)."""
+    n0 = lams0.size
+    K, N = k.size, I.shape[0]
+    empty = np.zeros(0, np.complex128)
+    emptyV = np.zeros((J.shape[0], 0), np.complex128)
+    lams, V, done, ok = refine(lams0, V0, k, w, J, I, G, C1, C3, alpha, steps)
+    if not ok:
+        return 2, empty, emptyV, 0.0, 0
+    for b in range(n0):
+        if not done[b]:
+            return 1, empty, emptyV, 0.0, 0
+    nk = 0
+    for b in range(n0):
+        if lams[b].real < rho:
+            nk += 1
+    lk = np.empty(nk, np.complex128)
+    Vk = np.empty((V.shape[0], nk), np.complex128)
+    q = 0
+    for b in range(n0):
+        if lams[b].real < rho:
+            lk[q] = lams[b]
+            Vk[:, q] = V[:, b]
+            q += 1
+    c = _place(lk, height)
+    lk, Vk, moved = _into(lk, Vk, c, height, K, N)
+    nm = 0
+    for b in range(nk):
+        if moved[b]:
+            nm += 1
+    if nm > 0:
+        lm = np.empty(nm, np.complex128)
+        Vm = np.empty((Vk.shape[0], nm), np.complex128)
+        q = 0
+        for b in range(nk):
+            if moved[b]:
+                lm[q] = lk[b]
+                Vm[:, q] = Vk[:, b]
+                q += 1
+        l2, V2, ok2, okm = refine(lm, Vm, k, w, J, I, G, C1, C3, alpha, steps)
+        if not okm:
+            return 2, empty, emptyV, 0.0, 0
+        keep = np.ones(nk, np.bool_)
+        q = 0
+        for b in range(nk):
+            if moved[b]:
+                lk[b] = l2[q]
+                Vk[:, b] = V2[:, q]
+                keep[b] = ok2[q]
+                q += 1
+        nk2 = 0
+        for b in range(nk):
+            if keep[b]:
+                nk2 += 1
+        l3 = np.empty(nk2, np.complex128)
+        V3 = np.empty((Vk.shape[0], nk2), np.complex128)
+        q = 0
+        for b in range(nk):
+            if keep[b]:
+                l3[q] = lk[b]
+                V3[:, q] = Vk[:, b]
+                q += 1
+        lk, Vk, _ = _into(l3, V3, c, height, K, N)
+    lk, Vk = _distinct(lk, Vk, same)
+    if lk.size != n0:
+        return 1, empty, emptyV, 0.0, 0
+    m = lk.size
+    known = np.empty(3 * m, np.complex128)
+    for b in range(m):
+        known[b] = lk[b]
+        known[m + b] = lk[b] + 1j * height
+        known[2 * m + b] = lk[b] - 1j * height
+    corners = np.empty(4, np.complex128)
+    corners[0] = eps + 1j * c
+    corners[1] = rho + 1j * c
+    corners[2] = rho + 1j * (c + height)
+    corners[3] = eps + 1j * (c + height)
+    za = np.empty(4, np.complex128)
+    zb = np.empty(4, np.complex128)
+    for e in range(4):
+        d = corners[(e + 1) % 4] - corners[e]
+        za[e] = corners[e] + d * 0.0
+        zb[e] = corners[e] + d * 1.0
+    status, wind, est = winding(za, zb, known, tol, max_levels, max_bad, gx, gwk, gwg, k, w, J, I, G, C1, C3,
+                                alpha)
+    if status != 0:
+        return 1, empty, emptyV, 0.0, 0
+    inside = 0
+    for b in range(3 * m):
+        z = known[b]
+        if z.real > eps and z.real < rho and z.imag > c and z.imag < c + height:
+            inside += 1
+    count = int(np.round(wind))
+    if abs(wind - count) > 1e-6 or abs(est - count) > 0.5 or count + inside < 0:
+        return 1, empty, emptyV, 0.0, 0
+    n_up = 0
+    for b in range(m):
+        if lk[b].real > margin:
+            n_up += 1
+    if count + inside != n_up:
+        return 1, empty, emptyV, 0.0, 0
+    return 0, lk, Vk, c, count + inside
 
 
 # ---------------------------------------------------------------------- the harmonic balance

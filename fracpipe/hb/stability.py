@@ -135,11 +135,9 @@ class _Hill:
     @cached_property
     def args(self):
         """What the compiled kernels take: (k, w, Ĵ, I, G, C1, C3, α)."""
-        I, C1, C3 = self.model._matrices
-        # writable copies: one compiled signature whatever the flags of the model's arrays
-        return (np.array(self.k, np.int64), float(self.w), np.array(self.J, complex), np.array(I, float),
-                np.array(self.model.gyro, float), np.array(C1, float), np.array(C3, float),
-                float(self.model.params.alpha))
+        # writable arrays: one compiled signature whatever the flags of the model's arrays
+        return (np.array(self.k, np.int64), float(self.w), np.ascontiguousarray(self.J, complex),
+                *self.model._hill_args)
 
 
     def Q(self, s):
@@ -174,7 +172,7 @@ def _hill(state, kernel="numba") -> _Hill:
     sysm = state.system
     H, N = sysm.H, sysm.N
     w = state.Omega / state.period
-    w_max = float(np.sqrt(model.stiffness_norm))
+    w_max = float(np.sqrt(model._bounds[2]))              # (the stiffness norm, built once)
     K = max(H, int(np.ceil(w_max / w)) + 3)
     c = np.abs(state.harmonics)
     odd = float(np.max(c[0::2])) <= 1e-12 * max(float(np.max(c)), 1e-300)
@@ -573,8 +571,18 @@ def floquet(state, previous=None, newton_steps=30, kernel="numba") -> Floquet:
 
     warm = previous is not None and previous._track is not None and np.array_equal(previous._track[0], P.k)
     lams = V = c = None
-    count = why = None
-    if warm:
+    count = why = status = None
+    if warm and P.kernel == "numba":
+        # the whole warm path in one compiled call (status 2, an exactly singular T: NumPy's below)
+        status, l1, V1, c1, n1 = compiled.floquet_warm(
+            previous._track[1], np.ascontiguousarray(previous._track[2]), int(newton_steps), float(rho),
+            float(P.height), float(eps), float(margin), tol_same, 0.2, _MAX_LEVELS, 2048, _GK_X, _GK_WK,
+            _GK_WG, *P.args)
+        if status == 0:
+            stable, reason = _verdict(P, l1, n1, None, margin)
+            return Floquet(exponents=_reported(P, l1), stable=stable, unstable=n1, reason=reason,
+                           _track=(P.k, l1, V1))
+    if warm and status != 1:                         # (status 1: the compiled call says search)
         lams, V, c, all_ok = settle(previous._track[1], previous._track[2])
         if all_ok and lams.size == previous._track[1].size:
             count, why = _winding(P, c, eps, rho, lams)

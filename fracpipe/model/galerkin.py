@@ -392,6 +392,14 @@ class Model:
                 float(self.stiffness_norm))
 
     @cached_property
+    def _hill_args(self):
+        """(I, G, C1, C3, α) as the compiled Hill kernels take them (``fracpipe.hb.compiled``),
+        built once: writable float copies, so that one compiled signature serves every model."""
+        I, C1, C3 = self._matrices
+        return (np.array(I, float), np.array(self.gyro, float), np.array(C1, float), np.array(C3, float),
+                float(self.params.alpha))
+
+    @cached_property
     def _matrices(self):
         """(I, C1, diag c3), built once."""
         out = (np.eye(self.n_modes), np.array(self.stiffness), np.diag(self.c3))
