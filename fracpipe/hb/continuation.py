@@ -15,6 +15,7 @@ curves; its ``states`` hold the periodic states.
 from __future__ import annotations
 
 import dataclasses
+import functools
 
 import numpy as np
 
@@ -69,6 +70,12 @@ class Branch:
     def ordered(self):
         """The states in the order of the branch with the fold states in their places, and the
         parameter at each: (states, values, piece), ``piece`` numbering the pieces."""
+        sts, vals, piece = self._ordered
+        return list(sts), vals.copy(), piece.copy()
+
+    @functools.cached_property
+    def _ordered(self):
+        """:meth:`ordered`, built once (every :func:`states_at` of a map row asks for it)."""
         out, vals, piece = [], [], []
         fold_at = {}
         for f, j in zip(self.folds, self.fold_index):
@@ -86,7 +93,10 @@ class Branch:
                     out.append(f)
                     vals.append(float(_param_of(f, self.param)))
                     piece.append(p)
-        return out, np.array(vals), np.array(piece, int)
+        vals, piece = np.array(vals), np.array(piece, int)
+        vals.setflags(write=False)
+        piece.setflags(write=False)
+        return tuple(out), vals, piece
 
     def peak(self, mode=1, harmonic=1):
         """The state of largest amplitude of ``harmonic`` of ``mode`` on the branch, located
@@ -272,18 +282,19 @@ def states_at(branch, value):
     if branch.param not in ("Omega", "F"):
         raise ValueError(f"states_at takes a branch in Omega or F, not in {branch.param!r}")
     value = checks.real(value, "value")
-    sts, v, piece = branch.ordered()
+    sts, v, piece = branch._ordered
     tol = 1e-12 * max(1.0, abs(value))
+    d = v - value
+    at = np.abs(d) <= tol
+    # a state exactly there (an edge, a fold): once, unless the previous one was too
+    first = at.copy()
+    first[1:] &= (piece[1:] != piece[:-1]) | ~at[:-1]
+    # a crossing between two consecutive states of one piece, neither of them exactly there
+    cross = np.zeros(v.size, bool)
+    cross[:-1] = ~at[:-1] & ~at[1:] & (piece[1:] == piece[:-1]) & (d[:-1] * d[1:] < 0)
     out = []
-    for i in range(len(sts)):
-        if abs(v[i] - value) <= tol:
-            # a state exactly there (an edge, a fold): once, unless the previous one was too
-            if i == 0 or piece[i - 1] != piece[i] or abs(v[i - 1] - value) > tol:
-                out.append(sts[i])
-            continue
-        if i + 1 < len(sts) and piece[i + 1] == piece[i] and abs(v[i + 1] - value) > tol \
-                and (v[i] - value) * (v[i + 1] - value) < 0:
-            out.append(_land(sts[i], sts[i + 1], value, branch.param))
+    for i in np.flatnonzero(first | cross):
+        out.append(sts[i] if first[i] else _land(sts[i], sts[i + 1], value, branch.param))
     # two crossings that reached one state cannot both be trusted
     for i in range(len(out)):
         for j in range(i + 1, len(out)):
