@@ -328,3 +328,25 @@ def test_nonlinear_shift_is_the_closed_form_and_the_warning_threshold():
         assert warned == bool(sb.nonlinear_shift(amps.max()) > LIMIT)
         verdicts.append(warned)
     assert verdicts == [False, True]
+
+
+@pytest.mark.parametrize("supports", ["pinned-pinned", "clamped-pinned"])
+def test_compiled_hard_harmonic_agrees_with_the_numpy_iterations(supports):
+    # fracpipe.hb.compiled.hard_newton against the batched NumPy reference of
+    # mms.modal.hard_harmonic: the separable cubic (pinned) and the full B (clamped), at a
+    # fixed force (with members whose small state folds away: the continuation and the
+    # scan from rest) and at a fixed Lambda; each state checked against the balance itself
+    from fracpipe.mms import modal
+    m = Model(Params(u=3.0, alpha=0.5), n_modes=2, supports=supports)
+    Omega = np.linspace(1.0, 0.45 * float(m.omega[1]), 9)
+    Q = modal.hard_operator(m, Omega)
+    S, f0 = m.stretching, 0.5 * m.force_shape
+    for kw in (dict(F=40.0), dict(F=-34138.9), dict(Lambda=1.5, mode=0)):
+        ref = modal.hard_harmonic(Q, S, f0, kernel="numpy", **kw)
+        P, c = modal.hard_harmonic(Q, S, f0, **kw)
+        assert np.max(np.abs(P - ref[0])) <= 1e-12 * np.max(np.abs(ref[0]))
+        assert np.max(np.abs(c - ref[1])) <= 1e-12 * np.max(np.abs(ref[1]))
+        r = np.einsum("bij,bj->bi", Q, P) + S.harmonic(P) - c[:, None] * f0
+        assert np.max(np.abs(r)) <= 1e-10 * np.max(np.abs(c)) * np.max(np.abs(f0))
+    with pytest.raises(ValueError, match="kernel"):
+        modal.hard_harmonic(Q, S, f0, F=1.0, kernel="fortran")

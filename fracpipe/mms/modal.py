@@ -136,7 +136,7 @@ def hard_operator(model: Model, Omega, modes=None):
     return model.dynamic_stiffness(1j * Omega)[:, idx][:, :, idx]
 
 
-def hard_harmonic(Q, S, f0, *, F=None, Lambda=None, mode=None, tol=1e-12, maxiter=60):
+def hard_harmonic(Q, S, f0, *, F=None, Lambda=None, mode=None, tol=1e-12, maxiter=60, kernel="numba"):
     r"""Solve :math:`Q P + C(P) = c f_0` for each member of a batch (the module text).
 
     Parameters
@@ -153,6 +153,9 @@ def hard_harmonic(Q, S, f0, *, F=None, Lambda=None, mode=None, tol=1e-12, maxite
         Fixed P_mode = Λ (real; c complex).
     mode : int
         Index (0-based) of the coordinate Λ fixes.
+    kernel : {"numba", "numpy"}
+        Newton's iterations compiled (:func:`fracpipe.hb.compiled.hard_newton`, the default) or
+        in NumPy, the reference (they agree to rounding; tested).
 
     Returns
     -------
@@ -168,13 +171,15 @@ def hard_harmonic(Q, S, f0, *, F=None, Lambda=None, mode=None, tol=1e-12, maxite
         response from rest in Λ (the message names the member, the amplitude and the residual).
         A state is accepted whenever the residual test passes.
     """
+    if kernel not in ("numba", "numpy"):
+        raise ValueError(f"kernel must be 'numba' or 'numpy', got {kernel!r}")
     Q = np.asarray(Q, complex)
     B = Q.shape[0]
     f0 = np.asarray(f0, float)
     fixed_force = Lambda is None
     amp = np.broadcast_to(np.asarray(F if fixed_force else Lambda, float), (B,)).copy()
     P, c = _linear(Q, f0, amp, fixed_force, mode)
-    P, c, ok, res = _newton(Q, S, f0, P, c, fixed_force, mode, tol, maxiter)
+    P, c, ok, res = _newton(Q, S, f0, P, c, fixed_force, mode, tol, maxiter, kernel)
     if not ok.all():  # continuation in the amplitude from the linear solution
         idx = np.flatnonzero(~ok)
         Qb = Q[idx]
@@ -182,7 +187,7 @@ def hard_harmonic(Q, S, f0, *, F=None, Lambda=None, mode=None, tol=1e-12, maxite
         alive = np.ones(idx.size, bool)
         for frac in np.linspace(0.02, 1.0, 50):
             Pb, cb = _rescale(Pb, cb, frac * amp[idx], fixed_force, mode)
-            Pn, cn, okb, resb = _newton(Qb, S, f0, Pb, cb, fixed_force, mode, tol, maxiter)
+            Pn, cn, okb, resb = _newton(Qb, S, f0, Pb, cb, fixed_force, mode, tol, maxiter, kernel)
             alive &= okb          # a member whose small state folds away on the way is left to the scan
             Pb, cb = np.where(alive[:, None], Pn, Pb), np.where(alive, cn, cb)
             res[idx] = np.where(alive, resb, res[idx])
@@ -190,7 +195,7 @@ def hard_harmonic(Q, S, f0, *, F=None, Lambda=None, mode=None, tol=1e-12, maxite
         ok[idx[alive]] = True
     if fixed_force and not ok.all():
         idx = np.flatnonzero(~ok)
-        Pb, okb, resb = _smallest_state(Q[idx], S, f0, amp[idx], tol, maxiter)
+        Pb, okb, resb = _smallest_state(Q[idx], S, f0, amp[idx], tol, maxiter, kernel=kernel)
         P[idx[okb]] = Pb[okb]
         ok[idx] = okb
         res[idx] = resb
@@ -204,7 +209,7 @@ def hard_harmonic(Q, S, f0, *, F=None, Lambda=None, mode=None, tol=1e-12, maxite
     return P, c
 
 
-def _smallest_state(Q, S, f0, F, tol, maxiter, n_grid=97):
+def _smallest_state(Q, S, f0, F, tol, maxiter, n_grid=97, kernel="numba"):
     """At a fixed force whose small state has folded away (continuation from rest fails), the state
     of smallest amplitude this force produces: the response is traced from rest in Λ (where it is
     unique, the force |c|(Λ) following by linear solve), the first crossing |c| = |F̄| is bracketed
@@ -222,7 +227,7 @@ def _smallest_state(Q, S, f0, F, tol, maxiter, n_grid=97):
     P_lo = Pk.copy()
     for t in grid:
         Pk, ck = _rescale(Pk, ck, t * lam_lin, False, j)
-        Pk, ck, okk, _ = _newton(Q, S, f0, Pk, ck, False, j, tol, maxiter)
+        Pk, ck, okk, _ = _newton(Q, S, f0, Pk, ck, False, j, tol, maxiter, kernel)
         cross = okk & ~found & (np.abs(ck) >= np.abs(F))
         hi_f[cross] = t
         found |= cross
@@ -237,14 +242,15 @@ def _smallest_state(Q, S, f0, F, tol, maxiter, n_grid=97):
     for _ in range(40):
         mid = np.where(found, 0.5 * (a + b), a)
         Pt, ct = _rescale(Pm, cm, mid * lam_lin, False, j)
-        Pt, ct, okt, _ = _newton(Q, S, f0, Pt, ct, False, j, tol, maxiter)
+        Pt, ct, okt, _ = _newton(Q, S, f0, Pt, ct, False, j, tol, maxiter, kernel)
         below = okt & (np.abs(ct) < np.abs(F))
         a = np.where(found & below, mid, a)
         b = np.where(found & ~below, mid, b)
         Pm = np.where((found & okt)[:, None], Pt, Pm)
         cm = np.where(found & okt, ct, cm)
     Pm = Pm * (np.asarray(F, float) / np.where(cm != 0, cm, 1.0))[:, None]        # rotate onto c = F
-    Pf, _, ok, res = _newton(Q, S, f0, Pm, np.asarray(F, float).astype(complex), True, None, tol, maxiter)
+    Pf, _, ok, res = _newton(Q, S, f0, Pm, np.asarray(F, float).astype(complex), True, None, tol, maxiter,
+                            kernel)
     ok &= found
     return Pf, ok, res
 
@@ -267,11 +273,24 @@ def _rescale(P, c, amp, fixed_force, mode):
     return P, c * ratio
 
 
-def _newton(Q, S, f0, P, c, fixed_force, mode, tol, maxiter):
+def _newton(Q, S, f0, P, c, fixed_force, mode, tol, maxiter, kernel="numba"):
     """Batched Newton iterations on the members not yet converged; returns (P, c, converged, scaled
-    residual).  A member whose iterate stops being finite is dropped (residual inf)."""
+    residual).  A member whose iterate stops being finite is dropped (residual inf).
+
+    ``kernel="numba"`` runs the iterations compiled, member after member
+    (:func:`fracpipe.hb.compiled.hard_newton`); ``"numpy"`` is the reference below, batched, which
+    also takes over when a Jacobian is exactly singular (least squares)."""
     B, N, _ = Q.shape
     P, c = np.array(P, complex), np.array(c, complex)
+    if kernel == "numba":
+        from ..hb import compiled
+        K = S._K if S._K is not None else np.zeros((N, N))
+        out = compiled.hard_newton(np.ascontiguousarray(Q, complex), P, c, np.ascontiguousarray(f0, float),
+                                   float(S.kappa), np.ascontiguousarray(S.B, float),
+                                   np.ascontiguousarray(K, float), S._K is not None, bool(fixed_force),
+                                   -1 if mode is None else int(mode), float(tol), int(maxiter))
+        if out[4]:
+            return out[:4]
     fmax = float(np.max(np.abs(f0)))
     scale = np.maximum(np.max(np.abs(np.einsum("bij,bj->bi", Q, P)), axis=1), np.abs(c) * fmax)
     ok = np.zeros(B, bool)
