@@ -332,7 +332,7 @@ def test_nonlinear_shift_is_the_closed_form_and_the_warning_threshold():
 
 @pytest.mark.parametrize("supports", ["pinned-pinned", "clamped-pinned"])
 def test_compiled_hard_harmonic_agrees_with_the_numpy_iterations(supports):
-    # fracpipe.hb.compiled.hard_newton against the batched NumPy reference of
+    # fracpipe.mms.compiled.hard_newton against the batched NumPy reference of
     # mms.modal.hard_harmonic: the separable cubic (pinned) and the full B (clamped), at a
     # fixed force (with members whose small state folds away: the continuation and the
     # scan from rest) and at a fixed Lambda; each state checked against the balance itself
@@ -350,3 +350,27 @@ def test_compiled_hard_harmonic_agrees_with_the_numpy_iterations(supports):
         assert np.max(np.abs(r)) <= 1e-10 * np.max(np.abs(c)) * np.max(np.abs(f0))
     with pytest.raises(ValueError, match="kernel"):
         modal.hard_harmonic(Q, S, f0, F=1.0, kernel="fortran")
+
+
+def test_compiled_root_polish_is_the_numpy_recurrence_bit_for_bit():
+    # slowflow._polish (the Duffing cubics' Newton polish) compiled against its NumPy reference:
+    # the same Horner recurrences, so the same bits, NaN roots and zero derivatives included;
+    # and the polished roots are roots (independent: the cubic's value at them)
+    from fracpipe.mms import slowflow
+    rng = np.random.default_rng(3)
+    c = rng.standard_normal((300, 4)) * np.array([1.0, 10.0, 100.0, 1000.0])
+    c[0] = [1.0, -3.0, 3.0, -1.0]                       # a triple root at 1: dp = 0 there
+    monic = c[:, 1:] / c[:, :1]
+    comp = np.zeros((c.shape[0], 3, 3))
+    comp[:, 0, :] = -monic
+    comp[:, 1, 0] = comp[:, 2, 1] = 1.0
+    r = np.linalg.eigvals(comp)
+    x = np.where(np.abs(r.imag) <= 1e-6 * (1.0 + np.abs(r)), r.real, np.nan)
+    x[0] = [1.0, np.nan, 1.0]
+    a = slowflow._polish(c, x, kernel="numpy")
+    b = slowflow._polish(c, x)
+    assert np.array_equal(a, b, equal_nan=True) and np.isnan(b).sum() == np.isnan(x).sum()
+    ok = np.isfinite(b)
+    val = sum(c[:, i:i + 1] * b ** (3 - i) for i in range(4))
+    size = sum(np.abs(c[:, i:i + 1] * b ** (3 - i)) for i in range(4))
+    assert np.all(np.abs(val[ok]) <= 1e-12 * size[ok])

@@ -14,8 +14,6 @@ path spends most of its time crossing into NumPy, dozens of times per continuati
 * :func:`hb_newton` — Newton's method at fixed (Ω, F̄) (``solve.newton``), one call;
 * :func:`hb_correct`, :func:`hb_tangent` — the continuation's bordered Newton corrector (in Ω or
   in F̄) and its tangent, one call each;
-* :func:`hard_newton` — Newton's method on the multiple scales' hard-excitation harmonic
-  (``fracpipe.mms.modal._newton``), every member of a batch in one call;
 * :func:`hill_coupling` — Hill's coupling Ĵ_{k−l} from the state (a DFT of ∂N/∂ψ at the samples);
 * :func:`hill_matrices` — T(λ) = Ĵ + blockdiag_k Q(λ + ikw) and T′(λ), with
   Q(s) = s²I + sG + C₁ + s^α C₃ and Q′(s) = 2sI + G + αs^α C₃/s (``Model._dynamic``; s^α on the
@@ -45,7 +43,7 @@ import numba as nb
 import numpy as np
 
 __all__ = ["hb_evaluate", "hb_newton", "hb_correct", "hb_tangent", "hill_matrices", "refine", "dlogdet", "phase",
-           "winding", "floquet_warm", "hill_coupling", "hard_newton"]
+           "winding", "floquet_warm", "hill_coupling"]
 
 _jit = nb.njit(cache=True, error_model="numpy")
 
@@ -786,136 +784,6 @@ def _dense_solve(A, rhs):
         return False
     _lu_solve(A, piv, rhs.reshape(n, 1))
     return True
-
-
-@_jit
-def _hard_terms(z, kappa, B, K, separable, C, A, Bm, want):
-    """The stretching cubic's e^{iωτ} harmonic C(z) (``Stretching.harmonic``) and, if ``want``,
-    its Wirtinger derivatives A = ∂C/∂z, Bm = ∂C/∂z̄ (``Stretching.harmonic_derivatives``), in
-    place; the separable form K_jm on pinned ends, κ(ψᵀBψ)Bψ otherwise."""
-    N = z.size
-    if separable:
-        for j in range(N):
-            a2 = 0.0
-            z2 = 0j
-            for m in range(N):
-                a2 += K[j, m] * (z[m].real ** 2 + z[m].imag ** 2)
-                z2 += K[j, m] * (z[m] * z[m])
-            C[j] = 2.0 * z[j] * a2 + z[j].conjugate() * z2
-            if want:
-                for k in range(N):
-                    A[j, k] = 2.0 * z[j] * K[j, k] * z[k].conjugate() + 2.0 * z[j].conjugate() * K[j, k] * z[k]
-                    Bm[j, k] = 2.0 * z[j] * K[j, k] * z[k]
-                A[j, j] += 2.0 * a2
-                Bm[j, j] += z2
-        return
-    Bz = np.empty(N, np.complex128)
-    for j in range(N):
-        acc = 0j
-        for i in range(N):
-            acc += z[i] * B[i, j]
-        Bz[j] = acc
-    s1 = 0j
-    s2 = 0j
-    for j in range(N):
-        s1 += z[j].conjugate() * Bz[j]
-        s2 += z[j] * Bz[j]
-    for j in range(N):
-        C[j] = kappa * (2.0 * s1 * Bz[j] + s2 * Bz[j].conjugate())
-        if want:
-            for k in range(N):
-                A[j, k] = kappa * (2.0 * (Bz[j] * Bz[k].conjugate() + Bz[j].conjugate() * Bz[k])
-                                   + 2.0 * s1 * B[j, k])
-                Bm[j, k] = kappa * (2.0 * Bz[j] * Bz[k] + s2 * B[j, k])
-
-
-@_jit
-def hard_newton(Q, P, c, f0, kappa, B, K, separable, fixed_force, mode, tol, maxiter):
-    """Newton's method on the hard-excitation harmonic Q P + C(P) = c f0 of every member
-    (``fracpipe.mms.modal._newton``, the NumPy reference): at a fixed force c, or at a fixed
-    P_mode (c unknown); the same iterations, member after member.
-
-    Returns (P, c, converged, scaled residual, ok): ``ok`` False if a Jacobian was exactly
-    singular (the caller then takes the NumPy path, whose least squares handles it)."""
-    nb_, N = P.shape
-    P = P.copy()
-    c = c.copy()
-    fmax = 0.0
-    for i in range(N):
-        fmax = max(fmax, abs(f0[i]))
-    conv = np.zeros(nb_, np.bool_)
-    res = np.full(nb_, np.inf)
-    z = np.empty(N, np.complex128)
-    r = np.empty(N, np.complex128)
-    C = np.empty(N, np.complex128)
-    A = np.empty((N, N), np.complex128)
-    Bm = np.empty((N, N), np.complex128)
-    J = np.empty((2 * N, 2 * N))
-    rhs = np.empty(2 * N)
-    for b in range(nb_):
-        for i in range(N):
-            z[i] = P[b, i]
-        cb = c[b]
-        sc = 0.0
-        for i in range(N):
-            acc = 0j
-            for j in range(N):
-                acc += Q[b, i, j] * z[j]
-            sc = max(sc, abs(acc))
-        sc = max(sc, abs(cb) * fmax)
-        for it in range(maxiter + 1):
-            _hard_terms(z, kappa, B, K, separable, C, A, Bm, False)
-            worst = 0.0
-            for i in range(N):
-                acc = 0j
-                for j in range(N):
-                    acc += Q[b, i, j] * z[j]
-                r[i] = acc + C[i] - cb * f0[i]
-                worst = max(worst, abs(r[i]))
-            sc = max(sc, max(abs(cb) * fmax, 1e-300))
-            res[b] = worst / sc
-            if res[b] <= tol:
-                conv[b] = True
-                break
-            if it == maxiter:
-                break
-            _hard_terms(z, kappa, B, K, separable, C, A, Bm, True)
-            for i in range(N):
-                for j in range(N):
-                    m1 = Q[b, i, j] + A[i, j] + Bm[i, j]
-                    m2 = Q[b, i, j] + A[i, j] - Bm[i, j]
-                    J[i, j] = m1.real
-                    J[i, N + j] = -m2.imag
-                    J[N + i, j] = m1.imag
-                    J[N + i, N + j] = m2.real
-                rhs[i] = -r[i].real
-                rhs[N + i] = -r[i].imag
-            if not fixed_force:     # the columns of Re P_mode, Im P_mode become those of Re c, Im c
-                for i in range(2 * N):
-                    J[i, mode] = 0.0
-                    J[i, N + mode] = 0.0
-                for i in range(N):
-                    J[i, mode] = -f0[i]
-                    J[N + i, N + mode] = -f0[i]
-            if not _dense_solve(J, rhs):
-                return P, c, conv, res, False
-            if not fixed_force:
-                cb = cb + rhs[mode] + 1j * rhs[N + mode]
-                rhs[mode] = 0.0
-                rhs[N + mode] = 0.0
-            finite = math.isfinite(cb.real) and math.isfinite(cb.imag)
-            for i in range(N):
-                z[i] = z[i] + rhs[i] + 1j * rhs[N + i]
-                finite = finite and math.isfinite(z[i].real) and math.isfinite(z[i].imag)
-            if not finite:          # dropped: P = 0, residual inf, c as it was
-                for i in range(N):
-                    P[b, i] = 0.0
-                res[b] = np.inf
-                break
-            for i in range(N):
-                P[b, i] = z[i]
-            c[b] = cb
-    return P, c, conv, res, True
 
 
 @_jit

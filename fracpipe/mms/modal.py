@@ -154,7 +154,7 @@ def hard_harmonic(Q, S, f0, *, F=None, Lambda=None, mode=None, tol=1e-12, maxite
     mode : int
         Index (0-based) of the coordinate Λ fixes.
     kernel : {"numba", "numpy"}
-        Newton's iterations compiled (:func:`fracpipe.hb.compiled.hard_newton`, the default) or
+        Newton's iterations compiled (:func:`fracpipe.mms.compiled.hard_newton`, the default) or
         in NumPy, the reference (they agree to rounding; tested).
 
     Returns
@@ -278,12 +278,12 @@ def _newton(Q, S, f0, P, c, fixed_force, mode, tol, maxiter, kernel="numba"):
     residual).  A member whose iterate stops being finite is dropped (residual inf).
 
     ``kernel="numba"`` runs the iterations compiled, member after member
-    (:func:`fracpipe.hb.compiled.hard_newton`); ``"numpy"`` is the reference below, batched, which
+    (:func:`fracpipe.mms.compiled.hard_newton`); ``"numpy"`` is the reference below, batched, which
     also takes over when a Jacobian is exactly singular (least squares)."""
     B, N, _ = Q.shape
     P, c = np.array(P, complex), np.array(c, complex)
     if kernel == "numba":
-        from ..hb import compiled
+        from . import compiled
         K = S._K if S._K is not None else np.zeros((N, N))
         out = compiled.hard_newton(np.ascontiguousarray(Q, complex), P, c, np.ascontiguousarray(f0, float),
                                    float(S.kappa), np.ascontiguousarray(S.B, float),

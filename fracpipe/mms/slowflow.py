@@ -46,8 +46,13 @@ __all__ = ["PhaseFlow", "DuffingFlow", "SubharmonicFlow", "duffing_states", "sub
            "subharmonic_bound", "settle"]
 
 
-def _polish(c, x, steps=4):
-    """Newton steps on the polynomials with coefficients ``c`` (rows) from the roots ``x``."""
+def _polish(c, x, steps=4, kernel="numba"):
+    """Newton steps on the polynomials with coefficients ``c`` (rows) from the roots ``x``:
+    compiled (:func:`fracpipe.mms.compiled.polish`, the same recurrences, bit for bit) or, with
+    ``kernel="numpy"``, the reference below."""
+    if kernel == "numba" and np.isrealobj(c) and np.isrealobj(x):
+        from . import compiled
+        return compiled.polish(np.ascontiguousarray(c, float), np.ascontiguousarray(x, float), int(steps))
     for _ in range(steps):
         pv = np.zeros_like(x)
         dp = np.zeros_like(x)

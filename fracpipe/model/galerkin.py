@@ -41,6 +41,7 @@ system above.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+import functools
 from functools import cached_property
 
 import numpy as np
@@ -84,6 +85,21 @@ def mode_shape(n, xi, derivative=0, supports="pinned-pinned"):
     k = n * np.pi
     phase = derivative * np.pi / 2
     return np.sqrt(2.0) * k**derivative * np.sin(k * xi + phase)
+
+
+@functools.lru_cache(maxsize=None)
+def _pinned_forms(n):
+    """What the pinned model of ``n`` modes does not take from the parameters, built once per n
+    (read-only): j, k = jπ, B = diag(k²) and ∫φ_jφ_k' (Eq. (21) without 2βu)."""
+    j = np.arange(1, n + 1, dtype=float)
+    k = j * np.pi
+    B = np.diag(k**2)
+    J, K = np.meshgrid(j, j, indexing="ij")
+    with np.errstate(divide="ignore", invalid="ignore"):
+        integral = np.where(J == K, 0.0, 2 * J * K * (1 - (-1.0) ** (J + K)) / (J**2 - K**2))
+    for v in (j, k, B, integral):
+        v.setflags(write=False)
+    return j, k, B, integral
 
 
 @dataclass(frozen=True)
@@ -249,15 +265,10 @@ class Model:
         p = self.params
         kappa = 0.5 * p.eps * p.chi * p.beta
         if self.supports == "pinned-pinned":           # the closed forms, Eqs. (17)–(22)
-            j = np.arange(1, n + 1, dtype=float)
-            k = j * np.pi
+            j, k, B, integral = _pinned_forms(n)
             c1 = p.beta * k**2 * (p.gamma * k**2 + 1.0 - p.u**2)
             stiffness = np.diag(c1)
-            B = np.diag(k**2)
-            J, K = np.meshgrid(j, j, indexing="ij")
-            with np.errstate(divide="ignore", invalid="ignore"):
-                integral = np.where(J == K, 0.0, 2 * J * K * (1 - (-1.0) ** (J + K)) / (J**2 - K**2))
-            shape = mode_shape(j, p.xi0)
+            shape = np.sqrt(2.0) * np.sin(k * p.xi0)              # mode_shape(j, ξ0); ξ0 checked by Params
         else:                                          # beam eigenfunctions, by quadrature
             k, B, integral, shape = modes.integrals(n, self.supports, p.xi0)
             stiffness = p.beta * (p.gamma * np.diag(k**4) + (1.0 - p.u**2) * B)
