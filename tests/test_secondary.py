@@ -360,12 +360,7 @@ def test_compiled_root_polish_is_the_numpy_recurrence_bit_for_bit():
     rng = np.random.default_rng(3)
     c = rng.standard_normal((300, 4)) * np.array([1.0, 10.0, 100.0, 1000.0])
     c[0] = [1.0, -3.0, 3.0, -1.0]                       # a triple root at 1: dp = 0 there
-    monic = c[:, 1:] / c[:, :1]
-    comp = np.zeros((c.shape[0], 3, 3))
-    comp[:, 0, :] = -monic
-    comp[:, 1, 0] = comp[:, 2, 1] = 1.0
-    r = np.linalg.eigvals(comp)
-    x = np.where(np.abs(r.imag) <= 1e-6 * (1.0 + np.abs(r)), r.real, np.nan)
+    x = slowflow._cubic_estimates(c)
     x[0] = [1.0, np.nan, 1.0]
     a = slowflow._polish(c, x, kernel="numpy")
     b = slowflow._polish(c, x)

@@ -492,26 +492,34 @@ def _into(lams, V, c, h, K, N):
 
 
 @_jit
-def _distinct(lams, V, tol):
-    """``stability._distinct``: roots equal to ``tol`` (relative to 1 + |λ|) counted once."""
-    keep = np.zeros(lams.size, np.int64)
+def _pick(lams, V, mask):
+    """The roots ``lams[mask]`` and their vectors ``V[:, mask]`` (copies)."""
     m = 0
-    for i in range(lams.size):
-        new = True
-        for q in range(m):
-            if not abs(lams[i] - lams[keep[q]]) > tol * (1.0 + abs(lams[i])):
-                new = False
-                break
-        if new:
-            keep[m] = i
+    for b in range(lams.size):
+        if mask[b]:
             m += 1
     out = np.empty(m, np.complex128)
     W = np.empty((V.shape[0], m), np.complex128)
-    for q in range(m):
-        out[q] = lams[keep[q]]
-        for i in range(V.shape[0]):
-            W[i, q] = V[i, keep[q]]
+    q = 0
+    for b in range(lams.size):
+        if mask[b]:
+            out[q] = lams[b]
+            W[:, q] = V[:, b]
+            q += 1
     return out, W
+
+
+@_jit
+def _distinct(lams, V, tol):
+    """``stability._distinct``: roots equal to ``tol`` (relative to 1 + |λ|) counted once."""
+    keep = np.zeros(lams.size, np.bool_)
+    for i in range(lams.size):
+        keep[i] = True
+        for j in range(i):
+            if keep[j] and not abs(lams[i] - lams[j]) > tol * (1.0 + abs(lams[i])):
+                keep[i] = False
+                break
+    return _pick(lams, V, keep)
 
 
 @_jit
@@ -537,57 +545,27 @@ def floquet_warm(lams0, V0, steps, rho, height, eps, margin, same, tol, max_leve
     for b in range(n0):
         if not done[b]:
             return 1, empty, emptyV, 0.0, 0
-    nk = 0
+    below = np.empty(n0, np.bool_)
     for b in range(n0):
-        if lams[b].real < rho:
-            nk += 1
-    lk = np.empty(nk, np.complex128)
-    Vk = np.empty((V.shape[0], nk), np.complex128)
-    q = 0
-    for b in range(n0):
-        if lams[b].real < rho:
-            lk[q] = lams[b]
-            Vk[:, q] = V[:, b]
-            q += 1
+        below[b] = lams[b].real < rho
+    lk, Vk = _pick(lams, V, below)
     c = _place(lk, height)
     lk, Vk, moved = _into(lk, Vk, c, height, K, N)
-    nm = 0
-    for b in range(nk):
-        if moved[b]:
-            nm += 1
-    if nm > 0:
-        lm = np.empty(nm, np.complex128)
-        Vm = np.empty((Vk.shape[0], nm), np.complex128)
-        q = 0
-        for b in range(nk):
-            if moved[b]:
-                lm[q] = lk[b]
-                Vm[:, q] = Vk[:, b]
-                q += 1
+    if moved.any():
+        lm, Vm = _pick(lk, Vk, moved)
         l2, V2, ok2, okm = refine(lm, Vm, k, w, J, I, G, C1, C3, alpha, steps)
         if not okm:
             return 2, empty, emptyV, 0.0, 0
-        keep = np.ones(nk, np.bool_)
+        keep = np.ones(lk.size, np.bool_)
         q = 0
-        for b in range(nk):
+        for b in range(lk.size):
             if moved[b]:
                 lk[b] = l2[q]
                 Vk[:, b] = V2[:, q]
                 keep[b] = ok2[q]
                 q += 1
-        nk2 = 0
-        for b in range(nk):
-            if keep[b]:
-                nk2 += 1
-        l3 = np.empty(nk2, np.complex128)
-        V3 = np.empty((Vk.shape[0], nk2), np.complex128)
-        q = 0
-        for b in range(nk):
-            if keep[b]:
-                l3[q] = lk[b]
-                V3[:, q] = Vk[:, b]
-                q += 1
-        lk, Vk, _ = _into(l3, V3, c, height, K, N)
+        lk, Vk = _pick(lk, Vk, keep)
+        lk, Vk, _ = _into(lk, Vk, c, height, K, N)
     lk, Vk = _distinct(lk, Vk, same)
     if lk.size != n0:
         return 1, empty, emptyV, 0.0, 0

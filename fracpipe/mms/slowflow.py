@@ -65,15 +65,20 @@ def _polish(c, x, steps=4, kernel="numba"):
     return x
 
 
-def _cubic_roots(c):
-    """Real roots of monic-able cubics given row-wise, NaN where complex, Newton-polished."""
+def _cubic_estimates(c):
+    """Real roots of monic-able cubics given row-wise, NaN where complex, from the eigenvalues
+    of the companion matrices (before :func:`_polish`)."""
     monic = c[:, 1:] / c[:, :1]
     comp = np.zeros((c.shape[0], 3, 3))
     comp[:, 0, :] = -monic
     comp[:, 1, 0] = comp[:, 2, 1] = 1.0
     r = np.linalg.eigvals(comp)
-    x = np.where(np.abs(r.imag) <= 1e-6 * (1.0 + np.abs(r)), r.real, np.nan)
-    return _polish(c, x)
+    return np.where(np.abs(r.imag) <= 1e-6 * (1.0 + np.abs(r)), r.real, np.nan)
+
+
+def _cubic_roots(c):
+    """Real roots of monic-able cubics given row-wise, NaN where complex, Newton-polished."""
+    return _polish(c, _cubic_estimates(c))
 
 
 def _x_cubic(p0, k, mu, f):
