@@ -244,12 +244,48 @@ def test_compiled_kernels_agree_with_the_numpy_reference():
         prev = a if s in c.source.states else prev
     with pytest.raises(ValueError, match="kernel"):
         stability.floquet(st, kernel="fortran")
-    # a larger Hill problem (four modes) takes the NumPy path, where LAPACK is faster
+    assert stability._hill(st, "numba").kernel == "numba" and P.kernel == "numpy"
+    # a larger Hill problem (four modes, n = 100) whose coupling spans few of its harmonics is
+    # banded: it stays compiled (the banded LU), and agrees with the NumPy path
     m4 = Model(Params(alpha=0.3), n_modes=4)
     s4 = hb.solve(m4, 150.0, float(m4.omega[0]) - 0.3)
-    assert stability._hill(s4, "numba").n > stability.COMPILED_MAX_N
-    assert stability._hill(s4, "numba").kernel == "numpy" and P.kernel == "numpy"
-    assert stability._hill(st, "numba").kernel == "numba"
+    s5 = hb.solve(m4, 150.0, float(m4.omega[0]) - 0.29, guess=s4.amplitude(1, 1))
+    P4 = stability._hill(s4, "numba")
+    assert P4.n > stability.COMPILED_MAX_N and P4.kernel == "numba"
+    assert compiled._bands(np.ascontiguousarray(P4.J)) == (23, 23)        # 6 blocks of 4, less one
+    ref = stability.floquet(s4, kernel="numpy")
+    for s in (s4, s5):
+        a, b = (stability.floquet(s, ref, kernel=k) for k in ("numpy", "numba"))
+        assert (a.stable, a.unstable, a.exponents.size) == (b.stable, b.unstable, b.exponents.size)
+        assert a.stable is True and match(a.exponents, b.exponents) < 1e-12
+    # the rule: up to COMPILED_MAX_N unknowns, and banded ones (bandwidth <= n/4) beyond
+    assert stability._compiled_pays(25, 4, 5) and stability._compiled_pays(32, 2, 100)
+    assert not stability._compiled_pays(33, 2, 24) and not stability._compiled_pays(25, 4, 6)
+
+
+def test_the_banded_lu_and_its_derivative():
+    # compiled._lu keeps to the band (an exact zero outside it stays one) and its factors solve
+    # as LAPACK's do; compiled._lu_dlog, the LU differentiated along, gives tr(A^-1 A') on
+    # banded and on full matrices, with the row swaps of partial pivoting (a small diagonal)
+    from fracpipe.hb import compiled
+    rng = np.random.default_rng(7)
+    for n, p in ((40, 5), (40, 39), (7, 2)):
+        A = rng.normal(size=(n, n)) + 1j * rng.normal(size=(n, n))
+        i, j = np.indices((n, n))
+        A[np.abs(i - j) > p] = 0
+        A[np.diag_indices(n)] *= 1e-3                      # pivoting swaps rows
+        dA = np.where(np.abs(i - j) <= 1, rng.normal(size=(n, n)) + 0j, 0)
+        assert compiled._bands(A) == (p, p)
+        LU, piv = A.copy(), np.empty(n, np.int64)
+        assert compiled._lu(LU, piv) and (piv != np.arange(n)).any()
+        b = rng.normal(size=(n, 1)) + 0j
+        x = b.copy()
+        compiled._lu_solve(LU, piv, x)
+        assert np.max(np.abs(x - np.linalg.solve(A, b))) < 1e-10 * np.max(np.abs(x))
+        ref = np.trace(np.linalg.solve(A, dA))
+        g, ok = compiled._lu_dlog(A.copy(), dA.copy(), p, p)
+        assert ok and abs(g - ref) < 1e-11 * abs(ref)
+    assert compiled._lu_dlog(np.zeros((3, 3), complex), np.zeros((3, 3), complex), 2, 2) == (0j, False)
 
 
 def test_the_one_call_warm_start_is_the_step_by_step_path():

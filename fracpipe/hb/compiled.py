@@ -20,15 +20,17 @@ path spends most of its time crossing into NumPy, dozens of times per continuati
   principal branch, |s|^α e^{iαπ/2} on the positive imaginary axis, Eq. (29));
 * :func:`refine` — Ruhe's Newton iteration on each eigenpair (``stability._refine``);
 * :func:`dlogdet` — tr(T⁻¹T′) − Σ_j 1/(λ − λ_j) at the quadrature nodes (``stability._dlogdet``),
-  from the diagonal blocks of T⁻¹ only (T′ is block diagonal);
+  from the diagonal blocks of T⁻¹ only (T′ is block diagonal), or, when T is banded (many
+  more harmonics than the coupling Ĵ spans: the secondary resonances, several modes), from its
+  banded LU differentiated along (:func:`_lu_dlog`);
 * :func:`winding` — the certificate's adaptive quadrature and phase count (``stability._winding``);
 * :func:`floquet_warm` — the whole warm-started analysis of a continuation step in one call
   (refinement, strip, winding and count, as ``stability.floquet`` does them in steps);
 * :func:`phase` — the sign of det T (``numpy.linalg.slogdet``).
 
 The results agree with the NumPy path to rounding, not bit for bit (another order of the sums).
-The linear algebra is a small LU factorisation with partial pivoting written here, which beats
-LAPACK (called through numba) at these sizes; only the real systems of the harmonic balance
+The linear algebra is a small LU factorisation with partial pivoting written here, which keeps
+to the band of the matrix and beats LAPACK (called through numba) at these sizes; only the real systems of the harmonic balance
 above :data:`LAPACK_MIN_N` unknowns (several modes, many harmonics) go to LAPACK.  An
 exactly singular T (an exact root on a node) is reported, not raised: Newton's method then
 falls back to the NumPy path (which takes least squares there), the certificate's integrand
@@ -78,14 +80,51 @@ def _fill(T, dT, lam, k, w, J, I, G, C1, C3, alpha, deriv):
 
 
 @_jit
+def _bands(A):
+    """(lower, upper) bandwidths of the square ``A``: the largest i − j and j − i of an entry that
+    is not exactly zero (the diagonals are scanned from the far corners inwards, so a full
+    matrix costs a few comparisons)."""
+    n = A.shape[0]
+    lo = 0
+    for d in range(n - 1, 0, -1):
+        hit = False
+        for j in range(n - d):
+            if A[j + d, j] != 0:
+                hit = True
+                break
+        if hit:
+            lo = d
+            break
+    up = 0
+    for d in range(n - 1, 0, -1):
+        hit = False
+        for j in range(n - d):
+            if A[j, j + d] != 0:
+                hit = True
+                break
+        if hit:
+            up = d
+            break
+    return lo, up
+
+
+@_jit
 def _lu(A, piv):
     """LU factorisation of the square ``A`` in place, partial pivoting on |Re| + |Im| (as LAPACK's
-    zgetrf); False if a pivot is exactly zero (singular)."""
+    zgetrf); False if a pivot is exactly zero (singular).
+
+    The loops stay inside the band of ``A`` (lower bandwidth p, upper q: a pivot comes from the
+    p rows below, U's rows reach q + p columns to the right), where every entry outside is an
+    exact zero: the factors are those of the full loops (only the sign of a zero can differ).
+    A Hill matrix of many more harmonics than its coupling spans is banded."""
     n = A.shape[0]
+    lo, up = _bands(A)
     for j in range(n):
+        hi = min(n, j + lo + 1)
+        ce = min(n, j + lo + up + 1)
         p = j
         best = abs(A[j, j].real) + abs(A[j, j].imag)
-        for i in range(j + 1, n):
+        for i in range(j + 1, hi):
             v = abs(A[i, j].real) + abs(A[i, j].imag)
             if v > best:
                 best, p = v, i
@@ -96,13 +135,52 @@ def _lu(A, piv):
             for c in range(n):
                 A[j, c], A[p, c] = A[p, c], A[j, c]
         inv = 1.0 / A[j, j]
-        for i in range(j + 1, n):
+        for i in range(j + 1, hi):
             A[i, j] *= inv
             f = A[i, j]
             if f != 0:
-                for c in range(j + 1, n):
+                for c in range(j + 1, ce):
                     A[i, c] -= f * A[j, c]
     return True
+
+
+@_jit
+def _lu_dlog(A, dA, lo, up):
+    """tr(A⁻¹A′) = d log det A, from the LU factorisation of ``A`` (partial pivoting, as
+    :func:`_lu`) differentiated along: A′ in ``dA`` is carried through the same eliminations
+    (forward mode), and d log det A = Σ_j U′_jj / U_jj.  ``lo``, ``up``: the bandwidths of A
+    (A′ inside them).  Both are overwritten; L is not kept.  (g, ok), ``ok`` False if a pivot
+    is exactly zero.  It costs about 3n·p(p + q) products against about n³ for the trace from
+    the diagonal blocks of A⁻¹ (:func:`_trace`), so it is the choice for a banded A."""
+    n = A.shape[0]
+    g = 0j
+    for j in range(n):
+        hi = min(n, j + lo + 1)
+        ce = min(n, j + lo + up + 1)
+        p = j
+        best = abs(A[j, j].real) + abs(A[j, j].imag)
+        for i in range(j + 1, hi):
+            v = abs(A[i, j].real) + abs(A[i, j].imag)
+            if v > best:
+                best, p = v, i
+        if best == 0.0:
+            return 0j, False
+        if p != j:
+            for c in range(j, ce):
+                A[j, c], A[p, c] = A[p, c], A[j, c]
+                dA[j, c], dA[p, c] = dA[p, c], dA[j, c]
+        inv = 1.0 / A[j, j]
+        dpiv = dA[j, j]
+        g += dpiv * inv
+        for i in range(j + 1, hi):
+            f = A[i, j] * inv
+            df = (dA[i, j] - f * dpiv) * inv
+            if f != 0 or df != 0:
+                for c in range(j + 1, ce):
+                    a = A[j, c]
+                    A[i, c] -= f * a
+                    dA[i, c] -= df * a + f * dA[j, c]
+    return g, True
 
 
 @_jit
@@ -251,9 +329,11 @@ def _trace(T, piv, dinv, y, lam, k, w, I, G, C3, alpha, sas):
 
 
 @_jit
-def _dlog_one(T, piv, dinv, y, z, known, k, w, J, I, G, C1, C3, alpha):
-    """tr(T(z)⁻¹T′(z)) − Σ_j 1/(z − λ_j) at one node (T, piv, dinv, y: workspace); (value, ok),
-    ``ok`` False if T is exactly singular."""
+def _dlog_one(T, dT, piv, dinv, y, z, known, k, w, J, I, G, C1, C3, alpha):
+    """tr(T(z)⁻¹T′(z)) − Σ_j 1/(z − λ_j) at one node (T, dT, piv, dinv, y: workspace); (value,
+    ok), ``ok`` False if T is exactly singular.  A banded T (many more harmonics than the
+    coupling spans) takes the differentiated banded LU (:func:`_lu_dlog`), a full one the
+    diagonal blocks of T⁻¹ (:func:`_trace`), whichever costs fewer products."""
     n = T.shape[0]
     N = I.shape[0]
     # T(z) as _fill builds it, each block's s^α computed once for T and for the trace
@@ -269,11 +349,28 @@ def _dlog_one(T, piv, dinv, y, z, known, k, w, J, I, G, C1, C3, alpha):
         for i in range(N):
             for j in range(N):
                 T[o + i, o + j] += s * s * I[i, j] + s * G[i, j] + C1[i, j] + sa * C3[i, j]
-    if not _lu(T, piv):
-        return 0j, False
-    for i in range(n):
-        dinv[i] = 1.0 / T[i, i]
-    g = _trace(T, piv, dinv, y, z, k, w, I, G, C3, alpha, sas)
+    lo, up = _bands(T)
+    if 4 * lo * (lo + up) < n * n:
+        for i in range(n):
+            for j in range(n):
+                dT[i, j] = 0
+        for q in range(k.size):
+            s = z + 1j * k[q] * w
+            o = q * N
+            for i in range(N):
+                for j in range(N):
+                    # numba raises on a complex 0/0; NumPy gives nan + nan·i (s = 0, the branch point)
+                    q_frac = alpha * sas[q] * C3[i, j] / s if s != 0 else complex(math.nan, math.nan)
+                    dT[o + i, o + j] = 2.0 * s * I[i, j] + G[i, j] + q_frac
+        g, ok = _lu_dlog(T, dT, lo, up)
+        if not ok:
+            return 0j, False
+    else:
+        if not _lu(T, piv):
+            return 0j, False
+        for i in range(n):
+            dinv[i] = 1.0 / T[i, i]
+        g = _trace(T, piv, dinv, y, z, k, w, I, G, C3, alpha, sas)
     for j in range(known.size):
         g -= 1.0 / (z - known[j])
     return g, True
@@ -289,8 +386,9 @@ def dlogdet(z, known, k, w, J, I, G, C1, C3, alpha):
     piv = np.empty(n, np.int64)
     y = np.empty(n, np.complex128)
     dinv = np.empty(n, np.complex128)
+    dT = np.empty((n, n), np.complex128)
     for b in range(z.size):
-        g, ok = _dlog_one(T, piv, dinv, y, z[b], known, k, w, J, I, G, C1, C3, alpha)
+        g, ok = _dlog_one(T, dT, piv, dinv, y, z[b], known, k, w, J, I, G, C1, C3, alpha)
         if not ok:
             return out, False
         out[b] = g
@@ -328,6 +426,7 @@ def winding(za, zb, known, tol, max_levels, max_bad, gx, gwk, gwg, k, w, J, I, G
     piv = np.empty(n, np.int64)
     y = np.empty(n, np.complex128)
     dinv = np.empty(n, np.complex128)
+    dT = np.empty((n, n), np.complex128)
     ng = gx.size
     a = za.copy()
     b = zb.copy()
@@ -345,7 +444,7 @@ def winding(za, zb, known, tol, max_levels, max_bad, gx, gwk, gwg, k, w, J, I, G
             sk = 0j
             sg = 0j
             for q in range(ng):
-                gq, ok_q = _dlog_one(T, piv, dinv, y, mid + half * gx[q], known, k, w, J, I, G, C1, C3,
+                gq, ok_q = _dlog_one(T, dT, piv, dinv, y, mid + half * gx[q], known, k, w, J, I, G, C1, C3,
                                      alpha)
                 if not ok_q:
                     return 1, 0.0, 0.0

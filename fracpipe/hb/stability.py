@@ -60,10 +60,12 @@ __all__ = ["Floquet", "floquet", "MARGIN", "KERNELS", "COMPILED_MAX_N"]
 
 #: where the Hill problem is evaluated (:func:`floquet`)
 KERNELS = ("numba", "numpy")
-#: the compiled kernels' own LU beats LAPACK (through NumPy) up to about this many unknowns
-#: n = N·K of the Hill problem (one warm-started analysis, measured side by side: 2.5 against
-#: 6.5 ms at n = 18, 31 against 47 ms at n = 51, 237 against 173 ms at n = 100, 6.1 against
-#: 2.7 s at n = 294); larger problems take the NumPy path
+#: the compiled kernels' own full LU beats LAPACK (through NumPy) up to about this many
+#: unknowns n = N·K of the Hill problem (one warm-started analysis, measured side by side: 2.5
+#: against 6.5 ms at n = 18, 31 against 47 ms at n = 51, 237 against 173 ms at n = 100, 6.1
+#: against 2.7 s at n = 294); larger problems take the NumPy path unless T(λ) is banded
+#: (:func:`_compiled_pays`), where the compiled banded LU wins (warm, side by side: 22 against
+#: 48 ms at n = 51, 121 against 196 ms at n = 100, 1.0–1.5 against 2.5–2.9 s at n = 294)
 COMPILED_MAX_N = 64
 #: an exponent with |Re λ| below this (relative to 1 + w) leaves the verdict undetermined
 MARGIN = 1e-8
@@ -166,6 +168,16 @@ def _block_index(K, N):
     return (b * N + i).ravel(), (b * N + j).ravel()
 
 
+def _compiled_pays(K, N, span):
+    """Whether the compiled kernels beat the NumPy path on a Hill problem of K harmonics of N
+    modes whose coupling reaches ``span`` blocks off the diagonal: up to
+    :data:`COMPILED_MAX_N` unknowns, and beyond while the matrix is banded enough that the
+    compiled banded LU costs at most half of the full one (bandwidth p ≤ n/4)."""
+    n = K * N
+    p = min(n - 1, (span + 1) * N - 1)
+    return n <= COMPILED_MAX_N or 16 * p * p <= n * n
+
+
 def _hill(state, kernel="numba") -> _Hill:
     """The Hill problem of ``state``: harmonics, coupling, truncation (module text, step 1)."""
     model = state.model
@@ -181,7 +193,7 @@ def _hill(state, kernel="numba") -> _Hill:
         k = np.arange(-K, K + 1, 2)
     else:
         k = np.arange(-K, K + 1)
-    if k.size * N > COMPILED_MAX_N:
+    if not _compiled_pays(k.size, N, H if odd else 2 * H):
         kernel = "numpy"
     if kernel == "numba":
         Jb = compiled.hill_coupling(np.ascontiguousarray(state.x, float), np.array(k, np.int64),
@@ -530,8 +542,8 @@ def floquet(state, previous=None, newton_steps=30, kernel="numba") -> Floquet:
         Where T(λ), the Newton iterations and the certificate's integrand are evaluated: the
         compiled kernels of :mod:`fracpipe.hb.compiled` (the default) or NumPy, the reference.
         The two agree to rounding (tested to 1e-12); the global search is NumPy in both, and
-        a Hill problem of more than :data:`COMPILED_MAX_N` unknowns (several modes) takes the
-        NumPy path either way, where LAPACK is faster.
+        a Hill problem of more than :data:`COMPILED_MAX_N` unknowns (several modes) whose T(λ)
+        is not banded takes the NumPy path either way, where LAPACK is faster.
 
     Returns
     -------
