@@ -52,6 +52,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from functools import cached_property
 
+import math
+
 import numpy as np
 
 from . import compiled
@@ -186,8 +188,13 @@ def _hill(state, kernel="numba") -> _Hill:
     w = state.Omega / state.period
     w_max = float(np.sqrt(model._bounds[2]))              # (the stiffness norm, built once)
     K = max(H, int(np.ceil(w_max / w)) + 3)
-    c = np.abs(state.harmonics)
-    odd = float(np.max(c[0::2])) <= 1e-12 * max(float(np.max(c)), 1e-300)
+    # |c_k| of every harmonic (state.harmonics, not built): the even ones all but zero -> odd
+    X = state.x.reshape(N, 2 * H + 1)
+    c0 = float(np.max(np.abs(X[:, 0])))
+    ck = np.hypot(X[:, 1:H + 1], X[:, H + 1:])           # k = 1 … H
+    top = max(c0, float(np.max(ck))) if H else c0
+    even = max(c0, float(np.max(ck[:, 1::2]))) if H >= 2 else c0
+    odd = even <= 1e-12 * max(top, 1e-300)
     if odd:
         K = 2 * ((K + 1) // 2)
         k = np.arange(-K, K + 1, 2)
@@ -348,7 +355,7 @@ def _rho(P: _Hill):
     j = float(np.linalg.norm(P.J))                      # Frobenius: an upper bound of the 2-norm
     g = gyro + c3
     # σ_min(Q(s)) ≥ |s|² − |s|(‖G‖ + ‖C3‖) − ‖C1‖ for |s| ≥ 1; bigger than ‖J‖ beyond the root
-    r = 0.5 * (g + np.sqrt(g * g + 4.0 * (c1 + j)))
+    r = 0.5 * (g + math.sqrt(g * g + 4.0 * (c1 + j)))
     return max(1.0, 1.05 * r + 1e-3)
 
 
@@ -506,17 +513,18 @@ def _reported(P: _Hill, lams):
     """The exponents for the user: one per class modulo iw, |Im λ| ≤ w/2, sorted."""
     w = P.w
     strip = lams - 1j * w * np.round(lams.imag / w)
-    order = np.lexsort((strip.imag, -strip.real))
-    return strip[order]
+    re, im = (-strip.real).tolist(), strip.imag.tolist()
+    # (np.lexsort((im, -re)) for these few roots: Python's sort is stable too, and faster)
+    return strip[sorted(range(strip.size), key=lambda i: (re[i], im[i]))]
 
 
 def _verdict(P, lams, count, why, margin):
-    re = lams.real
-    marginal = np.abs(re) <= margin
-    n_up = int(np.sum(re > margin))
-    if marginal.any():
+    re = lams.real.tolist()                      # (a few roots: Python's loops beat NumPy's calls)
+    marginal = [r for r in re if abs(r) <= margin]
+    n_up = sum(r > margin for r in re)
+    if marginal:
         return None, (f"an exponent lies within {margin:.1e} of the imaginary axis "
-                      f"(Re λ = {float(re[marginal][0]):.2e}): a fold or a bifurcation")
+                      f"(Re λ = {marginal[0]:.2e}): a fold or a bifurcation")
     if count is None:
         return None, why
     if count != n_up:
@@ -555,7 +563,8 @@ def floquet(state, previous=None, newton_steps=30, kernel="numba") -> Floquet:
     checks.instance(state, "state", PeriodicState, "a fracpipe.hb.PeriodicState")
     if previous is not None and not isinstance(previous, Floquet):
         raise ValueError(f"previous must be a fracpipe.hb.Floquet or None, got {type(previous).__name__}")
-    newton_steps = checks.integer(newton_steps, "newton_steps", 1, 1000)
+    if not (type(newton_steps) is int and 1 <= newton_steps <= 1000):
+        newton_steps = checks.integer(newton_steps, "newton_steps", 1, 1000)
     if not isinstance(kernel, str) or kernel not in KERNELS:
         raise ValueError(f"kernel must be one of {', '.join(map(repr, KERNELS))}, got {checks.show(kernel)}")
     P = _hill(state, kernel)
@@ -581,7 +590,8 @@ def floquet(state, previous=None, newton_steps=30, kernel="numba") -> Floquet:
         lams, V = _distinct(lams, V, tol_same)
         return lams, V, c, all_ok
 
-    warm = previous is not None and previous._track is not None and np.array_equal(previous._track[0], P.k)
+    warm = previous is not None and previous._track is not None and previous._track[0].shape == P.k.shape \
+        and bool((previous._track[0] == P.k).all())
     lams = V = c = None
     count = why = status = None
     if warm and P.kernel == "numba":
