@@ -263,6 +263,39 @@ def test_compiled_kernels_agree_with_the_numpy_reference():
     assert not stability._compiled_pays(33, 2, 24) and not stability._compiled_pays(25, 4, 6)
 
 
+def test_a_warm_start_carries_over_another_truncation(monkeypatch):
+    # along a superharmonic curve the Hill truncation K follows Omega (K >= w_max/w + 3): the
+    # previous roots still start Newton's method, their vectors moved to their own harmonics,
+    # so no global search runs (it is made to fail here) and the verdict is the cold one
+    from fracpipe import superharmonic
+    m = Model(Params(alpha=0.5, u=3.0), n_modes=2)
+    c = superharmonic(m, F=1500.0).frequency_response((-0.45, 0.35), method="hb", ds_max=1 / 20)
+    sts = c.source.states
+    pairs = [(a, b) for a, b in zip(sts[:-1], sts[1:])
+             if stability._hill(a).k.size != stability._hill(b).k.size]
+    assert len(pairs) >= 2
+    for a, b in pairs:
+        Pa, Pb = stability._hill(a), stability._hill(b)
+        lams, W = stability._carried(a.floquet, Pb)
+        assert W.shape == (Pb.n, a.floquet._track[2].shape[1])
+        for q, kq in enumerate(Pb.k):                  # each block at its own harmonic
+            old = np.flatnonzero(Pa.k == kq)
+            want = a.floquet._track[2][old[0] * 2:old[0] * 2 + 2] if old.size else 0
+            assert np.array_equal(W[2 * q:2 * q + 2], np.broadcast_to(want, (2, W.shape[1])))
+    cold = [hb.floquet(b) for _, b in pairs]
+
+    def no_search(*args, **kwargs):
+        raise AssertionError("the global search ran")
+    monkeypatch.setattr(stability, "_search", no_search)
+    for (a, b), ref in zip(pairs, cold):
+        warm = hb.floquet(b, a.floquet)
+        assert (warm.stable, warm.unstable) == (ref.stable, ref.unstable) and warm.stable is not None
+    # the halved problem (odd harmonics only) on one side only: no warm start
+    P = stability._hill(sts[0])
+    full = stability._Hill(k=np.arange(-P.k[-1], P.k[-1] + 1), w=P.w, height=P.w, J=P.J, model=P.model, N=2)
+    assert stability._carried(sts[0].floquet, full) is None and stability._carried(None, P) is None
+
+
 def test_the_banded_lu_and_its_derivative():
     # compiled._lu keeps to the band (an exact zero outside it stays one) and its factors solve
     # as LAPACK's do; compiled._lu_dlog, the LU differentiated along, gives tr(A^-1 A') on

@@ -268,7 +268,7 @@ def _land(a: PeriodicState, b: PeriodicState, value, param="Omega", stability=Tr
     st = PeriodicState(a.model, float(F), float(Omega), a.period, x, Ha, float(rr))
     near = a if frac <= 0.5 else b
     if stability and "floquet" in near.__dict__:   # the branch has its verdicts: this state gets its own
-        warm = near.__dict__["floquet"] if near.n_harmonics == Ha else None
+        warm = near.__dict__["floquet"]            # (floquet carries it over another truncation)
         st.__dict__["floquet"] = floquet(st, warm)
     return st                              # (otherwise when it is first asked for, like its neighbours)
 

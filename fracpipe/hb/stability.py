@@ -533,6 +533,32 @@ def _verdict(P, lams, count, why, margin):
     return count == 0, ""
 
 
+def _carried(previous, P: _Hill):
+    """The warm start that ``previous`` (a Floquet result or None) gives the problem ``P``:
+    (roots, vectors), or None.  The roots are intrinsic to the state (modulo the strip's
+    height); a vector is indexed by the harmonics k of its problem, and where the nearby state
+    keeps more or fewer of them (the truncation follows Ω/ν, so it changes along a secondary
+    resonance) each block goes to its own k, the new ones zero.  None when there is no track
+    or the harmonics step differently (the halved problem on one side only)."""
+    if previous is None or previous._track is None:
+        return None
+    k0, lams, V = previous._track
+    k = P.k
+    if k0.shape == k.shape and bool((k0 == k).all()):
+        return lams, V
+    step = int(k[1] - k[0]) if k.size > 1 else 1
+    if k0.size < 2 or k.size < 2 or int(k0[1] - k0[0]) != step or (int(k0[0]) - int(k[0])) % step:
+        return None
+    N = P.N
+    W = np.zeros((k.size * N, V.shape[1]), complex)
+    pos = (k - int(k0[0])) // step                       # the block of each new k in the old vector
+    have = (pos >= 0) & (pos < k0.size)
+    rows = (np.flatnonzero(have)[:, None] * N + np.arange(N)).ravel()
+    src = (pos[have][:, None] * N + np.arange(N)).ravel()
+    W[rows] = V[src]
+    return lams, W
+
+
 def floquet(state, previous=None, newton_steps=30, kernel="numba") -> Floquet:
     """The Floquet exponents of ``state`` (a :class:`~fracpipe.hb.solve.PeriodicState`) and a
     certified verdict (module text).
@@ -590,14 +616,14 @@ def floquet(state, previous=None, newton_steps=30, kernel="numba") -> Floquet:
         lams, V = _distinct(lams, V, tol_same)
         return lams, V, c, all_ok
 
-    warm = previous is not None and previous._track is not None and previous._track[0].shape == P.k.shape \
-        and bool((previous._track[0] == P.k).all())
+    start = _carried(previous, P)
+    warm = start is not None
     lams = V = c = None
     count = why = status = None
     if warm and P.kernel == "numba":
         # the whole warm path in one compiled call (status 2, an exactly singular T: NumPy's below)
         status, l1, V1, c1, n1 = compiled.floquet_warm(
-            previous._track[1], np.ascontiguousarray(previous._track[2]), int(newton_steps), float(rho),
+            start[0], np.ascontiguousarray(start[1]), int(newton_steps), float(rho),
             float(P.height), float(eps), float(margin), tol_same, 0.2, _MAX_LEVELS, 2048, _GK_X, _GK_WK,
             _GK_WG, *P.args)
         if status == 0:
@@ -605,8 +631,8 @@ def floquet(state, previous=None, newton_steps=30, kernel="numba") -> Floquet:
             return Floquet(exponents=_reported(P, l1), stable=stable, unstable=n1, reason=reason,
                            _track=(P.k, l1, V1))
     if warm and status != 1:                         # (status 1: the compiled call says search)
-        lams, V, c, all_ok = settle(previous._track[1], previous._track[2])
-        if all_ok and lams.size == previous._track[1].size:
+        lams, V, c, all_ok = settle(start[0], start[1])
+        if all_ok and lams.size == start[0].size:
             count, why = _winding(P, c, eps, rho, lams)
             if count is None or count != int(np.sum(lams.real > margin)):
                 lams = None                          # fall back to the global search
@@ -615,8 +641,8 @@ def floquet(state, previous=None, newton_steps=30, kernel="numba") -> Floquet:
     if lams is None:
         cand, W = _search(P, -0.5 * P.height, rho)
         if warm:
-            cand = np.r_[cand, previous._track[1]]
-            W = np.concatenate([W, previous._track[2]], axis=1)
+            cand = np.r_[cand, start[0]]
+            W = np.concatenate([W, start[1]], axis=1)
         lams, V, c, _ = settle(cand, W)
         count, why = _winding(P, c, eps, rho, lams)
         if count is not None and count > int(np.sum(lams.real > margin)):
