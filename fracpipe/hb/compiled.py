@@ -20,9 +20,9 @@ path spends most of its time crossing into NumPy, dozens of times per continuati
   principal branch, |s|^α e^{iαπ/2} on the positive imaginary axis, Eq. (29));
 * :func:`refine` — Ruhe's Newton iteration on each eigenpair (``stability._refine``);
 * :func:`dlogdet` — tr(T⁻¹T′) − Σ_j 1/(λ − λ_j) at the quadrature nodes (``stability._dlogdet``),
-  from the diagonal blocks of T⁻¹ only (T′ is block diagonal), or, when T is banded (many
-  more harmonics than the coupling Ĵ spans: the secondary resonances, several modes), from its
-  banded LU differentiated along (:func:`_lu_dlog`);
+  as d log det T from the LU of T differentiated along (:func:`_lu_dlog`), inside the band of
+  T (banded when there are many more harmonics than the coupling Ĵ spans: the secondary
+  resonances, several modes);
 * :func:`winding` — the certificate's adaptive quadrature and phase count (``stability._winding``);
 * :func:`floquet_warm` — the whole warm-started analysis of a continuation step in one call
   (refinement, strip, winding and count, as ``stability.floquet`` does them in steps);
@@ -150,8 +150,9 @@ def _lu_dlog(A, dA, lo, up):
     :func:`_lu`) differentiated along: A′ in ``dA`` is carried through the same eliminations
     (forward mode), and d log det A = Σ_j U′_jj / U_jj.  ``lo``, ``up``: the bandwidths of A
     (A′ inside them).  Both are overwritten; L is not kept.  (g, ok), ``ok`` False if a pivot
-    is exactly zero.  It costs about 3n·p(p + q) products against about n³ for the trace from
-    the diagonal blocks of A⁻¹ (:func:`_trace`), so it is the choice for a banded A."""
+    is exactly zero.  It costs about 3n·p(p + q) products (three per entry of the eliminated
+    band): about n³ on a full A, as the diagonal blocks of A⁻¹ do (an LU and n triangular
+    solves), and far less on a banded one."""
     n = A.shape[0]
     g = 0j
     for j in range(n):
@@ -283,94 +284,34 @@ def refine(lams, V, k, w, J, I, G, C1, C3, alpha, steps):
 
 
 @_jit
-def _trace(T, piv, dinv, y, lam, k, w, I, G, C3, alpha, sas):
-    """tr(T⁻¹T′) from the factors of :func:`_lu` (in ``T``, ``piv``), T′ = blockdiag_k Q′(λ + ikw).
-
-    Only the diagonal blocks of T⁻¹ meet T′: column b of T⁻¹ is solved from the unit vector
-    e_b (whose row swaps leave a unit vector, so the forward substitution starts at its one),
-    and its back substitution stops at the first row of b's block.  ``dinv`` holds the
-    reciprocals of U's diagonal, ``y`` is workspace (n,), ``sas`` the blocks' s^α (:func:`_dlog_one`)."""
+def _dlog_one(T, dT, z, known, k, w, J, I, G, C1, C3, alpha):
+    """tr(T(z)⁻¹T′(z)) − Σ_j 1/(z − λ_j) at one node (T, dT: workspace); (value, ok), ``ok``
+    False if T is exactly singular.  The trace is d log det T, from the LU of T differentiated
+    along (:func:`_lu_dlog`, inside the band of T): measured side by side it beats the diagonal
+    blocks of T⁻¹ (one LU and n triangular solves) at every size the kernels take, by about
+    15 % on a full T of n = 62 and by far on a banded one (many more harmonics than the
+    coupling spans: the secondary resonances, several modes)."""
     n = T.shape[0]
     N = I.shape[0]
-    g = 0j
-    for q in range(k.size):
-        s = lam + 1j * k[q] * w
-        sa = sas[q]
-        o = q * N
-        for bb in range(N):
-            b = o + bb
-            r = b                                   # where the row swaps take e_b's one
-            for j in range(n):
-                if piv[j] == r:
-                    r = j
-                elif j == r:
-                    r = piv[j]
-            for i in range(n):
-                y[i] = 0
-            y[r] = 1.0
-            for i in range(r + 1, n):
-                acc = y[i]
-                for c in range(r, i):
-                    acc -= T[i, c] * y[c]
-                y[i] = acc
-            for i in range(n - 1, o - 1, -1):
-                acc = y[i]
-                for c in range(i + 1, n):
-                    acc -= T[i, c] * y[c]
-                y[i] = acc * dinv[i]
-            # Σ_a (T⁻¹)[a, b] T′[b, a] over a in the block
-            for aa in range(N):
-                if s != 0:
-                    d = 2.0 * s * I[bb, aa] + G[bb, aa] + alpha * sa * C3[bb, aa] / s
-                else:
-                    d = complex(math.nan, math.nan)
-                g += y[o + aa] * d
-    return g
-
-
-@_jit
-def _dlog_one(T, dT, piv, dinv, y, z, known, k, w, J, I, G, C1, C3, alpha):
-    """tr(T(z)⁻¹T′(z)) − Σ_j 1/(z − λ_j) at one node (T, dT, piv, dinv, y: workspace); (value,
-    ok), ``ok`` False if T is exactly singular.  A banded T (many more harmonics than the
-    coupling spans) takes the differentiated banded LU (:func:`_lu_dlog`), a full one the
-    diagonal blocks of T⁻¹ (:func:`_trace`), whichever costs fewer products."""
-    n = T.shape[0]
-    N = I.shape[0]
-    # T(z) as _fill builds it, each block's s^α computed once for T and for the trace
-    sas = np.empty(k.size, np.complex128)
     for i in range(n):
         for j in range(n):
             T[i, j] = J[i, j]
+            dT[i, j] = 0
     for q in range(k.size):
         s = z + 1j * k[q] * w
-        sa = _power(s, alpha)
-        sas[q] = sa
+        sa = _power(s, alpha)                  # once per block, for T and for T′
         o = q * N
         for i in range(N):
             for j in range(N):
-                T[o + i, o + j] += s * s * I[i, j] + s * G[i, j] + C1[i, j] + sa * C3[i, j]
+                frac = sa * C3[i, j]
+                T[o + i, o + j] += s * s * I[i, j] + s * G[i, j] + C1[i, j] + frac
+                # numba raises on a complex 0/0; NumPy gives nan + nan·i (s = 0, the branch point)
+                q_frac = alpha * frac / s if s != 0 else complex(math.nan, math.nan)
+                dT[o + i, o + j] = 2.0 * s * I[i, j] + G[i, j] + q_frac
     lo, up = _bands(T)
-    if 4 * lo * (lo + up) < n * n:
-        for i in range(n):
-            for j in range(n):
-                dT[i, j] = 0
-        for q in range(k.size):
-            s = z + 1j * k[q] * w
-            o = q * N
-            for i in range(N):
-                for j in range(N):
-                    # numba raises on a complex 0/0; NumPy gives nan + nan·i (s = 0, the branch point)
-                    q_frac = alpha * sas[q] * C3[i, j] / s if s != 0 else complex(math.nan, math.nan)
-                    dT[o + i, o + j] = 2.0 * s * I[i, j] + G[i, j] + q_frac
-        g, ok = _lu_dlog(T, dT, lo, up)
-        if not ok:
-            return 0j, False
-    else:
-        if not _lu(T, piv):
-            return 0j, False
-        for i in range(n):
-            dinv[i] = 1.0 / T[i, i]
-        g = _trace(T, piv, dinv, y, z, k, w, I, G, C3, alpha, sas)
+    g, ok = _lu_dlog(T, dT, lo, up)
+    if not ok:
+        return 0j, False
     for j in range(known.size):
         g -= 1.0 / (z - known[j])
     return g, True
@@ -383,12 +324,9 @@ def dlogdet(z, known, k, w, J, I, G, C1, C3, alpha):
     n = J.shape[0]
     out = np.empty(z.size, np.complex128)
     T = np.empty((n, n), np.complex128)
-    piv = np.empty(n, np.int64)
-    y = np.empty(n, np.complex128)
-    dinv = np.empty(n, np.complex128)
     dT = np.empty((n, n), np.complex128)
     for b in range(z.size):
-        g, ok = _dlog_one(T, dT, piv, dinv, y, z[b], known, k, w, J, I, G, C1, C3, alpha)
+        g, ok = _dlog_one(T, dT, z[b], known, k, w, J, I, G, C1, C3, alpha)
         if not ok:
             return out, False
         out[b] = g
@@ -424,8 +362,6 @@ def winding(za, zb, known, tol, max_levels, max_bad, gx, gwk, gwg, k, w, J, I, G
     n = J.shape[0]
     T = np.empty((n, n), np.complex128)
     piv = np.empty(n, np.int64)
-    y = np.empty(n, np.complex128)
-    dinv = np.empty(n, np.complex128)
     dT = np.empty((n, n), np.complex128)
     ng = gx.size
     a = za.copy()
@@ -444,7 +380,7 @@ def winding(za, zb, known, tol, max_levels, max_bad, gx, gwk, gwg, k, w, J, I, G
             sk = 0j
             sg = 0j
             for q in range(ng):
-                gq, ok_q = _dlog_one(T, dT, piv, dinv, y, mid + half * gx[q], known, k, w, J, I, G, C1, C3,
+                gq, ok_q = _dlog_one(T, dT, mid + half * gx[q], known, k, w, J, I, G, C1, C3,
                                      alpha)
                 if not ok_q:
                     return 1, 0.0, 0.0
