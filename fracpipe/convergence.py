@@ -72,12 +72,19 @@ def _case(case, name):
     return F, (float(lo), float(hi))
 
 
+#: the continuation step of the table's branches (a coarser one than a plotted curve's 1/60): the
+#: table reads only the peak, the folds and the bound, each located to the corrector's tolerance
+#: between the points, so the step does not show in them (the galerkin chapter's tables are the
+#: same to every digit printed at 1/60, 1/30 and 1/20), and it halves the time
+DS_TABLE = 1 / 30
+
+
 def _branch(model, kind, case):
     from .hb import frequency_branch
     F, window = case
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ValidityWarning)    # the MMS only seeds the exact branch
-        return frequency_branch(model, F, window, kind=kind, stability=False)
+        return frequency_branch(model, F, window, kind=kind, stability=False, ds_max=DS_TABLE)
 
 
 def modes_table(params, n_modes=(1, 2, 3, 4, 6, 8), *, primary=None, superharmonic=None, subharmonic=None,
