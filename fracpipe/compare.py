@@ -186,7 +186,7 @@ def check_by_simulation(curve: ResponseCurve, picks, *, settle_periods=150, meas
     return out
 
 
-def subharmonic_hb_states(analysis, sigma) -> tuple:
+def subharmonic_hb_states(analysis, sigma, previous=()) -> tuple:
     """The harmonic-balance states at detuning σ of a multiple-scales 1:3 analysis: the harmonic
     state at Ω(σ) and the distinct subharmonic states reached from it by switching
     (:func:`fracpipe.hb.subharmonic_states`).
@@ -201,6 +201,12 @@ def subharmonic_hb_states(analysis, sigma) -> tuple:
     analysis : SubharmonicResonance
         The multiple-scales analysis (its model, mode and excitation, Λ or F̄ held fixed).
     sigma : float
+    previous : sequence of PeriodicState, optional
+        The states at a nearby point (this function's answer there, along a row of a map): each
+        state's Floquet verdict is then computed now, warm-started from the state of ``previous``
+        of the same period nearest in amplitude, as along a curve.  The verdict is certified
+        either way (a start that does not carry over falls back to the global search); without
+        ``previous`` each state computes its own, cold, when it is first asked for.
 
     Returns
     -------
@@ -220,4 +226,20 @@ def subharmonic_hb_states(analysis, sigma) -> tuple:
         a_mms = analysis.amplitudes(s_min + 1e-6)[-1:] if np.isfinite(s_min) else np.zeros(0)
     a_ref = float(np.abs(harm.harmonics).max())
     guesses = [a * f for a in a_mms[::-1] for f in SUB_FACTORS] + list(a_ref * np.array([0.5, 2.0, 8.0]))
-    return (harm, *hb.subharmonic_states(harm, [g for g in guesses if g > 0], analysis.mode))
+    states = (harm, *hb.subharmonic_states(harm, [g for g in guesses if g > 0], analysis.mode))
+    try:
+        previous = () if previous is None else tuple(previous)
+    except TypeError:
+        previous = (None,)
+    if not all(isinstance(q, hb.PeriodicState) for q in previous):
+        raise ValueError("previous must be a sequence of fracpipe.hb.PeriodicState (the states at a nearby "
+                         "point, from subharmonic_hb_states)")
+    if previous:
+        mode = analysis.mode
+        for s in states:
+            if "floquet" not in s.__dict__:
+                same = [q for q in previous if q.period == s.period]
+                a = s.amplitude(mode, 1)
+                near = min(same, key=lambda q: abs(q.amplitude(mode, 1) - a)) if same else None
+                s.__dict__["floquet"] = hb.floquet(s, near.floquet if near is not None else None)
+    return states

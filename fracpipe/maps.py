@@ -389,7 +389,9 @@ def _hb_row(row):
     from .hb.curves import frequency_branch
     n = row.x.size
     if row.kind == "subharmonic":
-        pts = np.array([_hb_sub_point(row, i) for i in range(n)], int).reshape(n, 2)
+        pts, prev = np.zeros((n, 2), int), ()
+        for i in range(n):                  # each point's verdicts warm-started from the last one's
+            pts[i, 0], pts[i, 1], prev = _hb_sub_point(row, i, prev)
         return pts[:, 0], pts[:, 1]
     p, sigma, F, Lambda = _point_values(row, 0)
     # one continuation along the row: in sigma at a fixed force, or in the force at a fixed sigma
@@ -446,10 +448,12 @@ def _force_curve(row, model, sigma, F_top):
     return force_branch(model, sigma, far, kind=row.kind, mode=row.mode, ds_max=DS_MAP, stability=False)
 
 
-def _hb_sub_point(row, i):
+def _hb_sub_point(row, i, previous=()):
     """Stable and undetermined states at one point of the 1:3 subharmonic map: the harmonic state
-    and the subharmonic ones reached from it (:func:`fracpipe.compare.subharmonic_hb_states`)."""
+    and the subharmonic ones reached from it (:func:`fracpipe.compare.subharmonic_hb_states`),
+    and those states, their verdicts warm-started from ``previous`` (the last point's states)."""
     from .compare import subharmonic_hb_states
     p, sigma, F, Lambda = _point_values(row, i)
-    states = subharmonic_hb_states(_analysis(row, Model(p, n_modes=row.n_modes, supports=row.supports), F, Lambda), sigma)
-    return sum(s.stable is True for s in states), sum(s.stable is None for s in states)
+    states = subharmonic_hb_states(_analysis(row, Model(p, n_modes=row.n_modes, supports=row.supports), F, Lambda),
+                                   sigma, previous)
+    return sum(s.stable is True for s in states), sum(s.stable is None for s in states), states

@@ -58,6 +58,41 @@ def test_subharmonic_existence_region_and_its_exact_stability():
     assert mh.count[1][inside].all() and not mh.count[1][x[1] < s_min - 0.3].any()
 
 
+def test_subharmonic_states_warm_started_along_a_row_have_the_cold_verdicts(monkeypatch):
+    # the subharmonic map's points take their verdicts warm-started from the last point's
+    # states (compare.subharmonic_hb_states(..., previous)): the same verdicts as each state's
+    # own cold one, with fewer global searches
+    from fracpipe import compare
+    from fracpipe.hb import stability
+    sb = subharmonic(Model(Params(alpha=0.5, u=3.0), n_modes=2), 1, Lambda=1.0)
+    searches = [0]
+    search = stability._search
+
+    def counted(*args, **kwargs):
+        searches[0] += 1
+        return search(*args, **kwargs)
+    monkeypatch.setattr(stability, "_search", counted)
+    prev, warm, n_sub = (), [], 0
+    for s in np.linspace(0.5, 2.5, 5):
+        states = compare.subharmonic_hb_states(sb, float(s), prev)
+        assert all("floquet" in st.__dict__ for st in states) == bool(prev)   # warm: computed now
+        warm.append([(st.period, st.amplitude(1, 1), st.stable, st.floquet.unstable) for st in states])
+        n_sub += sum(st.period == 3 for st in states)
+        prev = states
+    n_warm, searches[0] = searches[0], 0
+    cold = []
+    for s in np.linspace(0.5, 2.5, 5):
+        states = compare.subharmonic_hb_states(sb, float(s))
+        assert not any("floquet" in st.__dict__ for st in states)   # each when first asked for
+        cold.append([(st.period, st.amplitude(1, 1), st.stable, st.floquet.unstable) for st in states])
+    assert warm == cold and n_sub >= 8 and any(st[2] for row in cold for st in row if st[0] == 3)
+    assert n_warm < searches[0] // 2
+    with pytest.raises(ValueError, match="previous"):
+        compare.subharmonic_hb_states(sb, 1.0, previous=3)
+    with pytest.raises(ValueError, match="previous"):
+        compare.subharmonic_hb_states(sb, 1.0, previous=[1.0])
+
+
 def _rows_map(executor=None):
     return maps.stable_count("primary", ("sigma", SIG), ("F", FS[:3]), params=P, method="hb", executor=executor)
 
