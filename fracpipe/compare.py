@@ -218,6 +218,13 @@ def subharmonic_hb_states(analysis, sigma, previous=()) -> tuple:
     if not isinstance(analysis, SubharmonicResonance):
         raise ValueError(f"analysis must be a subharmonic resonance (fracpipe.subharmonic), got "
                          f"{type(analysis).__name__}")
+    try:
+        previous = () if previous is None else tuple(previous)
+    except TypeError:
+        previous = (None,)
+    if not all(isinstance(q, hb.PeriodicState) for q in previous):
+        raise ValueError("previous must be a sequence of fracpipe.hb.PeriodicState (the states at a nearby "
+                         "point, from subharmonic_hb_states)")
     sigma = analysis._sigma(sigma)
     harm = hb.start_state(analysis.model, float(analysis.force(sigma)), float(analysis.Omega(sigma)), period=1)
     a_mms = analysis.amplitudes(sigma)[1:]
@@ -227,13 +234,6 @@ def subharmonic_hb_states(analysis, sigma, previous=()) -> tuple:
     a_ref = float(np.abs(harm.harmonics).max())
     guesses = [a * f for a in a_mms[::-1] for f in SUB_FACTORS] + list(a_ref * np.array([0.5, 2.0, 8.0]))
     states = (harm, *hb.subharmonic_states(harm, [g for g in guesses if g > 0], analysis.mode))
-    try:
-        previous = () if previous is None else tuple(previous)
-    except TypeError:
-        previous = (None,)
-    if not all(isinstance(q, hb.PeriodicState) for q in previous):
-        raise ValueError("previous must be a sequence of fracpipe.hb.PeriodicState (the states at a nearby "
-                         "point, from subharmonic_hb_states)")
     if previous:
         mode = analysis.mode
         for s in states:

@@ -6,6 +6,7 @@ full fractional model, the sign of the harmonic-balance Jacobian's determinant (
 exactly at the folds, independently of Hill's method), and a brute-force argument-principle
 count with dense phase sampling.
 """
+import dataclasses
 import warnings
 
 import numpy as np
@@ -294,6 +295,14 @@ def test_a_warm_start_carries_over_another_truncation(monkeypatch):
     P = stability._hill(sts[0])
     full = stability._Hill(k=np.arange(-P.k[-1], P.k[-1] + 1), w=P.w, height=P.w, J=P.J, model=P.model, N=2)
     assert stability._carried(sts[0].floquet, full) is None and stability._carried(None, P) is None
+    # nor from a state of another number of modes (same harmonics): the cold verdict
+    monkeypatch.undo()
+    one = hb.solve(Model(Params(alpha=0.5, u=3.0), n_modes=1), sts[0].F, sts[0].Omega)
+    assert stability._carried(one.floquet, P) is None
+    tr = sts[0].floquet._track
+    half = dataclasses.replace(sts[0].floquet, _track=(tr[0], tr[1], tr[2][::2]))
+    assert np.array_equal(tr[0], P.k) and stability._carried(half, P) is None
+    assert hb.floquet(sts[0], one.floquet).stable == hb.floquet(sts[0]).stable is not None
 
 
 def test_the_banded_lu_and_its_derivative():

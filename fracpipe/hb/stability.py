@@ -174,7 +174,8 @@ def _compiled_pays(K, N, span):
     """Whether the compiled kernels beat the NumPy path on a Hill problem of K harmonics of N
     modes whose coupling reaches ``span`` blocks off the diagonal: up to
     :data:`COMPILED_MAX_N` unknowns, and beyond while the matrix is banded enough that the
-    compiled banded LU costs at most half of the full one (bandwidth p ≤ n/4)."""
+    compiled banded LU costs at most about a third of the full one (bandwidth p ≤ n/4: about
+    6np² ≤ 0.375n³ products)."""
     n = K * N
     p = min(n - 1, (span + 1) * N - 1)
     return n <= COMPILED_MAX_N or 16 * p * p <= n * n
@@ -539,11 +540,14 @@ def _carried(previous, P: _Hill):
     height); a vector is indexed by the harmonics k of its problem, and where the nearby state
     keeps more or fewer of them (the truncation follows Ω/ν, so it changes along a secondary
     resonance) each block goes to its own k, the new ones zero.  None when there is no track
-    or the harmonics step differently (the halved problem on one side only)."""
+    or the harmonics step differently (the halved problem on one side only), or the previous
+    state has another number of modes."""
     if previous is None or previous._track is None:
         return None
     k0, lams, V = previous._track
     k = P.k
+    if V.shape[0] != k0.size * P.N:
+        return None                                      # another number of modes
     if k0.shape == k.shape and bool((k0 == k).all()):
         return lams, V
     step = int(k[1] - k[0]) if k.size > 1 else 1
