@@ -109,6 +109,19 @@ def _bands(A):
 
 
 @_jit
+def _pivot(A, j, hi):
+    """The pivot of column j among the rows j … hi − 1: (row, |Re| + |Im| of it), the first of
+    the largest (as LAPACK's zgetrf chooses)."""
+    p = j
+    best = abs(A[j, j].real) + abs(A[j, j].imag)
+    for i in range(j + 1, hi):
+        v = abs(A[i, j].real) + abs(A[i, j].imag)
+        if v > best:
+            best, p = v, i
+    return p, best
+
+
+@_jit
 def _lu(A, piv):
     """LU factorisation of the square ``A`` in place, partial pivoting on |Re| + |Im| (as LAPACK's
     zgetrf); False if a pivot is exactly zero (singular).
@@ -122,12 +135,7 @@ def _lu(A, piv):
     for j in range(n):
         hi = min(n, j + lo + 1)
         ce = min(n, j + lo + up + 1)
-        p = j
-        best = abs(A[j, j].real) + abs(A[j, j].imag)
-        for i in range(j + 1, hi):
-            v = abs(A[i, j].real) + abs(A[i, j].imag)
-            if v > best:
-                best, p = v, i
+        p, best = _pivot(A, j, hi)
         piv[j] = p
         if best == 0.0:
             return False
@@ -158,12 +166,7 @@ def _lu_dlog(A, dA, lo, up):
     for j in range(n):
         hi = min(n, j + lo + 1)
         ce = min(n, j + lo + up + 1)
-        p = j
-        best = abs(A[j, j].real) + abs(A[j, j].imag)
-        for i in range(j + 1, hi):
-            v = abs(A[i, j].real) + abs(A[i, j].imag)
-            if v > best:
-                best, p = v, i
+        p, best = _pivot(A, j, hi)
         if best == 0.0:
             return 0j, False
         if p != j:
