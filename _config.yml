@@ -59,10 +59,13 @@ sphinx:
     papereq: book/_ext
     localmathjax: book/_ext
     docbars: book/_ext
+    parallelread: book/_ext
   extra_extensions:
     - sphinx.ext.autodoc
     - sphinx.ext.napoleon
   config:
+    # chapters executed side by side, one per core (book/_ext/parallelread.py); 1: serially
+    parallelread_jobs: auto
     nb_execution_raise_on_error: true
     nb_kernel_rgx_aliases: {".*": python3}
     nb_merge_streams: true

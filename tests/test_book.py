@@ -87,3 +87,38 @@ def test_glue_rounds_numbers_only():
     for bad in (0, 18, 2.5, True):
         with pytest.raises(ValueError, match="digits"):
             number(1.0, bad)
+
+
+def test_the_build_executes_one_chapter_per_task_on_the_cores_it_is_given(monkeypatch):
+    # book/_ext/parallelread.py: Jupyter Book's command has no -j; the extension sets it
+    import importlib.util
+    import os
+    spec = importlib.util.spec_from_file_location("parallelread", ROOT / "book" / "_ext" / "parallelread.py")
+    ext = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(ext)
+    assert ext._one_per_task(["book/hb", "book/intro", "index"], 2) == [["book/hb"], ["book/intro"], ["index"]]
+
+    class Numbering:
+        name = "sphinx_multitoc_numbering"
+
+    class App:
+        def __init__(self):
+            self.parallel, self.extensions = 1, {"sphinx_multitoc_numbering": Numbering()}
+
+    class Config:
+        def __init__(self, jobs):
+            self.parallelread_jobs = jobs
+
+    monkeypatch.delenv("OPENBLAS_NUM_THREADS", raising=False)
+    app = App()
+    ext._jobs(app, Config(3))
+    assert app.parallel == 3 and os.environ["OPENBLAS_NUM_THREADS"] == "1"
+    assert app.extensions["sphinx_multitoc_numbering"].parallel_read_safe is True
+    app = App()
+    ext._jobs(app, Config("auto"))
+    assert app.parallel == len(os.sched_getaffinity(0))
+    for bad in (0, -2, "two", True, 1.5, None):
+        with pytest.raises(ValueError, match="parallelread_jobs must be 'auto' or an integer >= 1"):
+            ext._jobs(App(), Config(bad))
+    cfg = (ROOT / "_config.yml").read_text()
+    assert "parallelread: book/_ext" in cfg and "parallelread_jobs: auto" in cfg

@@ -79,4 +79,7 @@ def setup(app):
     app.connect("doctree-read", _number)
     app.connect("doctree-resolved", _latex_tags)
     app.connect("env-get-updated", _figures, priority=900)  # after Sphinx assigns its numbers
-    return {"version": "1.0", "parallel_read_safe": False, "parallel_write_safe": True}
+    # safe for the parallel read: the numbers set in doctree-read travel with each doctree and
+    # with the math domain's objects, which Sphinx merges from every process; the figure numbers
+    # are set in the main process after the merge (env-get-updated)
+    return {"version": "1.0", "parallel_read_safe": True, "parallel_write_safe": True}
