@@ -122,3 +122,21 @@ def test_the_build_executes_one_chapter_per_task_on_the_cores_it_is_given(monkey
             ext._jobs(App(), Config(bad))
     cfg = (ROOT / "_config.yml").read_text()
     assert "parallelread: book/_ext" in cfg and "parallelread_jobs: auto" in cfg
+
+
+@pytest.mark.parametrize("jobs", [1, 2, "auto"])
+def test_the_parallel_read_setting_is_taken_without_a_warning(tmp_path, jobs):
+    # the README's "parallelread_jobs: 1" for a serial build must not be a type warning (-W)
+    import os
+    import sys
+    from sphinx.application import Sphinx
+    from sphinx.util.docutils import docutils_namespace
+    (tmp_path / "index.rst").write_text("Title\n=====\n\nText.\n")
+    (tmp_path / "conf.py").write_text(f"import sys\nsys.path.insert(0, {str(ROOT / 'book' / '_ext')!r})\n"
+                                      f"extensions = ['parallelread']\nparallelread_jobs = {jobs!r}\n")
+    with docutils_namespace():           # a Sphinx application per test, as jupyter-book makes one
+        app = Sphinx(str(tmp_path), str(tmp_path), str(tmp_path / "out"), str(tmp_path / "doctrees"), "html",
+                     status=None, warning=sys.stderr, warningiserror=True)
+        assert app.parallel == (len(os.sched_getaffinity(0)) if jobs == "auto" else jobs)
+        app.build()
+    assert (tmp_path / "out" / "index.html").exists()

@@ -77,7 +77,7 @@ def _report_failures(app):
 
 
 def setup(app):
-    app.add_config_value("parallelread_jobs", "auto", "")
+    app.add_config_value("parallelread_jobs", "auto", "", types=(str, int))
     app.connect("config-inited", _jobs)
     app.connect("builder-inited", _report_failures)
     sphinx.builders.make_chunks = _one_per_task
