@@ -11,6 +11,11 @@ Sphinx cuts the documents into as many contiguous runs as it has processes (alph
 one process would get the hb chapter with five others).  Here every document is its own
 task, and a free process takes the next one, so the cores stay busy until the last chapter.
 
+On a fresh checkout the first chapters compile fracpipe's numba kernels side by side, each
+its own copy until numba's cache is written.  Compiling them once before the chapters start
+was measured and is slower on two cores (392 s against 366 s for the whole build, from fresh
+clones one after the other): one core waits for the other.
+
 Each kernel gets one BLAS thread unless the environment already says otherwise: two kernels
 with OpenBLAS's own threads would oversubscribe two cores (the tests do the same,
 ``conftest.py``).  Results do not depend on it.
