@@ -375,3 +375,40 @@ def test_the_one_call_warm_start_is_the_step_by_step_path():
         assert (f.stable, f.unstable) == (cold.stable, cold.unstable)
         assert _match(f.exponents, cold.exponents) < 1e-9
     assert seen[0] >= len(c.source.states) - 3 and seen[1] >= 2
+
+
+@pytest.mark.parametrize("params, n_modes, supports", [
+    (Params(alpha=0.3), 2, "pinned-pinned"),              # the paper's pipe
+    (Params(alpha=1.0, u=1.0), 3, "pinned-pinned"),       # viscous damping
+    (Params(alpha=0.05, eta_bar=20.0), 2, "pinned-pinned"),
+    (Params(u=3.6, alpha=0.5), 2, "pinned-pinned"),       # past divergence: c_11 < 0
+    (Params(u=2.0, alpha=0.3), 3, "clamped-clamped"),     # a stiffness with off-diagonal terms
+])
+@pytest.mark.parametrize("coupling", [0.0, 5.0, 5000.0])
+def test_the_right_edge_of_the_certificate_is_a_proven_bound(params, n_modes, supports, coupling):
+    """On Re λ ≥ ρ every diagonal block Q(s_k) of T has σ_min > ‖Ĵ‖₂, so T is invertible
+    there (stability._rho): checked by brute force, the singular values of Q on a dense grid
+    of heights (and exactly at the heights where a block resonates), at ρ and beyond.  At the
+    strong coupling the inequality fails below about half of ρ, so a bound too small by a
+    factor of two fails this test."""
+    m = Model(params, n_modes=n_modes, supports=supports)
+    N, K, w = n_modes, 6, 3.1
+    rng = np.random.default_rng(7)
+    Jb = rng.standard_normal(((2 * K + 1) * N,) * 2)
+    Jb = 0.5 * (Jb + Jb.T)
+    Jb *= coupling / max(np.linalg.norm(Jb), 1e-300)
+    P = stability._Hill(k=np.arange(-K, K + 1), w=w, height=w, J=Jb, model=m, N=N, kernel="numpy")
+    rho = stability._rho(P)
+    assert 1.0 <= rho <= stability._reach(P)              # never wider than the old bound
+    if params == Params(alpha=0.3) and coupling <= 5.0:
+        assert rho < 0.4 * stability._reach(P)            # ... and much narrower on the paper's
+    j2 = np.linalg.norm(Jb, 2)
+    om = np.sqrt(np.abs(np.linalg.eigvalsh(0.5 * (m.stiffness + m.stiffness.T))))
+    top = K * w + 3 * om.max() + 3 * rho
+    y = np.r_[np.linspace(-top, top, 3001), (om[:, None] - P.k[None, :] * w).ravel(),
+              (-om[:, None] - P.k[None, :] * w).ravel()]
+    for re in (rho, 1.3 * rho, 4 * rho):
+        s = re + 1j * y[:, None] + 1j * P.k[None, :] * w                     # (heights, K)
+        Q, _ = P.Q(s.ravel())
+        smin = np.linalg.svd(Q, compute_uv=False)[:, -1]
+        assert smin.min() > j2, (re, smin.min(), j2)

@@ -351,11 +351,40 @@ def _into(P: _Hill, lams, V, c):
 
 # ---------------------------------------------------------------------- the certificate
 def _rho(P: _Hill):
-    """Re λ ≥ ρ ⇒ T(λ) invertible (module text, step 4)."""
-    gyro, c3, c1 = P.model._bounds
-    j = float(np.linalg.norm(P.J))                      # Frobenius: an upper bound of the 2-norm
+    r"""Re λ ≥ ρ ⇒ T(λ) invertible (module text, step 4): the right edge of the certificate.
+
+    On Re λ ≥ ρ ≥ 1 every s = s_k = λ + ikw has Re s ≥ ρ and \|s\| ≥ ρ.  Write C1 = S₊ + E, S₊
+    the positive spectral part of its symmetric part and ‖E‖₂ ≤ e (``Model._stiffness_defect``,
+    0 below divergence).  s²I + S₊ is normal with singular values \|s² + ω²\| =
+    \|s − iω\|·\|s + iω\| ≥ Re s·\|s\| ≥ ρ\|s\| (ω ≥ 0 real), so
+
+    .. math:: σ_{min}(Q(s)) ≥ (ρ − ‖G‖)\,|s| − \max|c_3|\,|s|^α − e ,
+
+    which grows with \|s\| ≥ ρ once ρ ≥ ‖G‖ + α max\|c3\| (α ≤ 1, \|s\| ≥ 1).  T = blockdiag Q(s_k) + Ĵ
+    is invertible where that exceeds ‖Ĵ‖₂ ≤ ‖Ĵ‖_F: for every ρ ≥ ρ*, the root of
+    ρ(ρ − ‖G‖) = max\|c3\|ρ^α + ‖Ĵ‖_F + e (approached from above by a fixed-point iteration,
+    whose iterates all stay above it).  The stiffness ‖C1‖ does not enter: the bound of earlier
+    versions, ρ(ρ − ‖G‖ − max\|c3\|) = ‖C1‖ + ‖Ĵ‖_F, is 3x longer on the paper's pipe (41
+    against 13), and a longer rectangle needs more quadrature nodes."""
+    gyro, c3, _ = P.model._bounds
+    alpha = float(P.model.params.alpha)
+    e = float(np.linalg.norm(P.J)) + P.model._stiffness_defect   # Frobenius: ≥ the 2-norm
     g = gyro + c3
-    # σ_min(Q(s)) ≥ |s|² − |s|(‖G‖ + ‖C3‖) − ‖C1‖ for |s| ≥ 1; bigger than ‖J‖ beyond the root
+    r = 0.5 * (g + math.sqrt(g * g + 4.0 * e))       # ≥ ρ*: c3 ρ^α ≤ c3 ρ for ρ ≥ 1
+    for _ in range(6):                               # decreasing, every iterate ≥ ρ*
+        if r <= 1.0:
+            break
+        r = 0.5 * (gyro + math.sqrt(gyro * gyro + 4.0 * (e + c3 * r ** alpha)))
+    r = max(r, gyro + alpha * c3)
+    return max(1.0, 1.05 * r + 1e-3)
+
+
+def _reach(P: _Hill):
+    """How far to the left the global search keeps its candidates: abs(Re λ) < this (the bound
+    of earlier versions, kept so that the exponents it reports stay the same)."""
+    gyro, c3, c1 = P.model._bounds
+    j = float(np.linalg.norm(P.J))
+    g = gyro + c3
     r = 0.5 * (g + math.sqrt(g * g + 4.0 * (c1 + j)))
     return max(1.0, 1.05 * r + 1e-3)
 
@@ -643,7 +672,7 @@ def floquet(state, previous=None, newton_steps=30, kernel="numba") -> Floquet:
         else:
             lams = None
     if lams is None:
-        cand, W = _search(P, -0.5 * P.height, rho)
+        cand, W = _search(P, -0.5 * P.height, _reach(P))
         if warm:
             cand = np.r_[cand, start[0]]
             W = np.concatenate([W, start[1]], axis=1)

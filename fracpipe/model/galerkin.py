@@ -403,6 +403,19 @@ class Model:
                 float(self.stiffness_norm))
 
     @cached_property
+    def _stiffness_defect(self) -> float:
+        """How far C1 is from symmetric positive semi-definite, built once: ‖A‖₂ + ‖S₋‖₂ for
+        C1 = S + A (symmetric and antisymmetric parts) and S₋ the negative spectral part of S
+        (its most negative eigenvalue, 0 if none), with a margin for the rounding of the
+        eigenvalues.  0 on a pipe below divergence; the Floquet certificate's ρ uses it."""
+        C1 = np.asarray(self.stiffness, float)
+        S, A = 0.5 * (C1 + C1.T), 0.5 * (C1 - C1.T)
+        ev = np.linalg.eigvalsh(S)
+        rounding = 1e-12 * max(float(np.max(np.abs(ev))), 1e-300)
+        anti = float(np.linalg.norm(A, 2)) if np.any(A) else 0.0
+        return anti + max(0.0, -float(ev[0])) + rounding
+
+    @cached_property
     def _hill_args(self):
         """(I, G, C1, C3, α) as the compiled Hill kernels take them (``fracpipe.hb.compiled``),
         built once: writable float copies, so that one compiled signature serves every model."""
