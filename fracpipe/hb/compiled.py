@@ -47,6 +47,9 @@ import numpy as np
 __all__ = ["hb_evaluate", "hb_newton", "hb_correct", "hb_tangent", "hill_matrices", "refine", "dlogdet", "phase",
            "winding", "floquet_warm", "hill_coupling"]
 
+# (not fastmath={"contract"}: fused multiply-adds made the Floquet kernels about 15 % faster in one
+# measured run, but the results then depend on whether the CPU has FMA, and a stored output moved
+# in its 5th digit: the hb chapter's time integration started on the upper subharmonic state)
 _jit = nb.njit(cache=True, error_model="numpy")
 
 
