@@ -16,6 +16,11 @@ Everything is measured here, in one process, one after the other; nothing is ext
   compiled kernels (``fracpipe.hb.compiled``, the default) and with the NumPy reference
   (``kernel="numpy"``), alternately in one run (best of 3 each): the cost per state with the
   kernels, and the ratio numpy / compiled.
+* ``superharmonic_floquet_point_us`` and ``certificate_edge_speedup``: the Floquet analysis of
+  every state of the hb chapter's two-mode superharmonic curve (a Hill problem of 54–66
+  unknowns in a strip of height ≈ 2, where the certificate's rectangle is long and thin), per
+  state, and the ratio (right edge ρ as before the stiffness left its bound) / (ρ as now),
+  alternately in one run, best of 3; the verdicts are checked to be the same.
 * ``residual_kernel_speedup``: the residual, its Jacobian and ∂R/∂Ω at every state of that
   curve (what one corrector iteration of the continuation in Ω evaluates), NumPy reference /
   compiled kernel (``fracpipe.hb.compiled.hb_evaluate``), alternately in one run, best of 3.
@@ -102,6 +107,40 @@ def bench_floquet(curve):
     print(f"Floquet analysis of the {len(states)} states: compiled kernels {times['numba']:.3f} s, "
           f"NumPy reference {times['numpy']:.3f} s", flush=True)
     return times["numba"] / len(states) * 1e6, times["numpy"] / times["numba"]
+
+
+def bench_certificate_edge():
+    """The Floquet analysis of every state of the hb chapter's two-mode superharmonic curve
+    (u = 3, α = 0.5, F̄ from the one-mode peak at Λ₁ = 1, σ ∈ [−0.45, 0.35]: a Hill problem of
+    54–66 unknowns, a strip of height 2Ω/ν ≈ 2), warm-started along it, with the certificate's
+    right edge ρ as it is (``stability._rho``) and as it was before the stiffness left the bound
+    (``stability._reach``, put in its place for the run), alternately; the verdicts must agree."""
+    from fracpipe import superharmonic
+    from fracpipe.hb import stability
+    p = BASE.replace(u=3.0, alpha=0.5)
+    sh1 = superharmonic(Model(p, n_modes=1), Lambda=1.0)
+    F = float(sh1.force(sh1.peak()[0]))
+    states = superharmonic(Model(p, n_modes=2), F=F).frequency_response(
+        (-0.45, 0.35), method="hb").source.states
+    rho = stability._rho
+    verdicts = {}
+
+    def run(edge):
+        stability._rho = rho if edge == "now" else stability._reach
+        try:
+            prev, out = None, []
+            for st in states:
+                prev = hb.floquet(st, prev)
+                out.append((prev.stable, prev.unstable))
+            verdicts[edge] = out
+        finally:
+            stability._rho = rho
+
+    times = alternately(run, ("now", "before"))
+    assert verdicts["now"] == verdicts["before"]
+    print(f"Floquet analysis of the {len(states)} superharmonic states: right edge as now "
+          f"{times['now']:.3f} s, as before {times['before']:.3f} s (the same verdicts)", flush=True)
+    return times["now"] / len(states) * 1e6, times["before"] / times["now"]
 
 
 def bench_residual(curve):
@@ -198,6 +237,7 @@ def main():
     assert len(coarse.x) >= 300 and len(coarse.folds_x) == 2
     fl_us, fl_speed = bench_floquet(coarse)
     res_speed = bench_residual(coarse)
+    edge_us, edge_speed = bench_certificate_edge()
     speed_sim, sim = bench_simulation(m2, curve, t_hb)
     speed_ph, ph = bench_pyharm()
     print(f"speedup vs simulation {speed_sim:.0f}; per point vs pyHarm {speed_ph:.1f}")
@@ -206,6 +246,8 @@ def main():
                       "hb_curve_default_step_s": round(t_hb, 3), "hb_curve_default_step_points": len(curve.x),
                       "floquet_point_us": round(fl_us, 1), "floquet_kernel_speedup": float(f"{fl_speed:.3g}"),
                       "residual_kernel_speedup": float(f"{res_speed:.3g}"),
+                      "superharmonic_floquet_point_us": round(edge_us, 1),
+                      "certificate_edge_speedup": float(f"{edge_speed:.3g}"),
                       "speedup_vs_simulation": float(f"{speed_sim:.3g}"),
                       "speedup_vs_pyharm": float(f"{speed_ph:.3g}"),
                       "simulation": sim, "pyharm": {k: (float(f"{v:.4g}") if isinstance(v, float) else v)
