@@ -374,7 +374,7 @@ def _rho(P: _Hill):
     for _ in range(6):                               # decreasing, every iterate ≥ ρ*
         if r <= 1.0:
             break
-        r = 0.5 * (gyro + math.sqrt(gyro * gyro + 4.0 * (e + c3 * r ** alpha)))
+        r = 0.5 * (gyro + math.sqrt(gyro * gyro + 4.0 * (e + P.model._fractional_bound(r))))
     r = max(r, gyro + alpha * c3)
     return max(1.0, 1.05 * r + 1e-3)
 

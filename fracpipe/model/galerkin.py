@@ -402,6 +402,11 @@ class Model:
         return (float(np.linalg.norm(np.asarray(self.gyro), 2)), float(np.max(np.abs(self.c3))),
                 float(self.stiffness_norm))
 
+    def _fractional_bound(self, r: float) -> float:
+        """max |c3|·r^α = ‖C3 s^α‖₂ for every \|s\| = r (C3 diagonal): the size of the fractional
+        term that the Floquet certificate's ρ bounds (``stability._rho``)."""
+        return self._bounds[1] * r ** self.params.alpha
+
     @cached_property
     def _stiffness_defect(self) -> float:
         """How far C1 is from symmetric positive semi-definite, built once: ‖A‖₂ + ‖S₋‖₂ for
