@@ -1,5 +1,6 @@
 """Harmonic balance: against shooting at alpha = 1, the exact linear response, the multiple
 scales as eps -> 0, and the time integration (stability verdicts)."""
+import sys
 import warnings
 
 import numpy as np
@@ -388,3 +389,45 @@ def test_statistics_on_a_grid_and_checks_at_exact_detunings_do_not_depend_on_the
         compare.check_by_simulation(c, [(0.12, 3)])
     with pytest.raises(ValueError, match="harmonic-balance curve"):
         compare.on_grid(primary(m).frequency_response(150.0, (-0.4, 0.25)), grid)
+
+
+@pytest.mark.parametrize("alpha, a0, sigma", [(0.5, 8.0, 2.0), (0.5, 3.0, 2.0), (0.3, 1.0, 4.0),
+                                              (0.5, 0.5, -1.0)])
+def test_a_scan_of_phases_gives_the_state_every_start_taken_to_the_end_gives(alpha, a0, sigma):
+    """The phases of a guess whose Newton answers agree at the first H go on as one
+    (solve._converged_at): the state is the one that the scan gives when every start is taken
+    through the raise of H and the nearest to the guess is kept, to Newton's tolerance; the
+    starts dropped are those that reach an answer already found."""
+    sv = sys.modules["fracpipe.hb.solve"]               # (hb.solve is the function)
+    m = Model(Params(u=3.0, alpha=alpha), n_modes=2)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        sb = subharmonic(Model(Params(u=3.0, alpha=alpha), n_modes=1), 1, Lambda=1.0)
+        F, W = float(sb.force(sigma)), float(sb.Omega(sigma))
+    H = 11                                               # the first H of a period-3 scan
+    lin = hb.HBSystem(m, 3, H)
+    c_lin = lin.complex_harmonics(lin.linear_solution(W, F))
+    starts = []
+    for ph in np.linspace(0.0, 2.0 * np.pi, 8, endpoint=False):
+        c = c_lin.copy()
+        c[1, 0] = a0 * np.exp(-1j * ph)
+        starts.append(c)
+    every = []
+    for c0 in starts:                                    # every start to the end (no merging)
+        try:
+            every.append(sv._solve_adaptive(m, F, W, 3, c0, H, True, 1e-10, sv.HARMONIC_TOL))
+        except sv.ConvergenceError:
+            pass
+    ref = min(every, key=lambda s: abs(s.amplitude(1, 1) - a0))
+    got = hb.solve(m, F, W, period=3, guess=a0, n_phases=8)
+    kept, _ = sv._converged_at(m, F, W, 3, starts, H, 1e-10)
+    assert 1 <= len(kept) <= len(every)
+    assert got.n_harmonics == ref.n_harmonics
+    assert np.max(np.abs(got.harmonics - ref.harmonics)) <= 1e-8 * np.max(np.abs(ref.harmonics))
+    # every answer of the full scan is one of those kept, to the same tolerance
+    finals = [sv._solve_adaptive(m, F, W, 3, c0, H, True, 1e-10, sv.HARMONIC_TOL, first)
+              for c0, first in kept]
+    for s in every:
+        assert min(np.max(np.abs(s.harmonics[:min(s.n_harmonics, f.n_harmonics) + 1]
+                                 - f.harmonics[:min(s.n_harmonics, f.n_harmonics) + 1]))
+                   for f in finals) <= 1e-6 * max(1.0, np.max(np.abs(s.harmonics)))

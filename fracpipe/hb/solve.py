@@ -181,12 +181,17 @@ class PeriodicState:
         return self.floquet.stable
 
 
-def _solve_adaptive(model, F, Omega, period, x0_complex, H, adaptive, tol, harmonic_tol):
-    """Newton from a start given as complex harmonics, raising H until the tail is below ``harmonic_tol``."""
+def _solve_adaptive(model, F, Omega, period, x0_complex, H, adaptive, tol, harmonic_tol, first=None):
+    """Newton from a start given as complex harmonics, raising H until the tail is below
+    ``harmonic_tol``; ``first`` = (system, x, residual): Newton's answer at H already computed
+    (:func:`_converged_at`), the loop then goes on from it."""
     while True:
-        system = HBSystem(model, period, H)
-        x0 = system.from_complex(x0_complex)
-        x, rr, _ = newton(system, x0, Omega, F, tol)
+        if first is not None:
+            (system, x, rr), first = first, None
+        else:
+            system = HBSystem(model, period, H)
+            x0 = system.from_complex(x0_complex)
+            x, rr, _ = newton(system, x0, Omega, F, tol)
         if not adaptive or _tail(system, x) <= harmonic_tol:
             st = PeriodicState(model, float(F), float(Omega), period, x, H, rr)
             st.__dict__["system"] = system           # its cached system: the one just solved in
@@ -196,6 +201,32 @@ def _solve_adaptive(model, F, Omega, period, x0_complex, H, adaptive, tol, harmo
                                    f"{harmonic_tol:g} (tail {_tail(system, x):.2e}): is it periodic?")
         x0_complex = system.complex_harmonics(x)
         H = min(H_MAX, H + max(2, H // 2))
+
+
+#: two starts whose Newton answers at the first H agree to this (relative to the larger
+#: coordinate, at least 1) go on as one: they are the same state to Newton's tolerance
+SAME_START = 1e-7
+
+
+def _converged_at(model, F, Omega, period, starts, H, tol):
+    """Newton's method from each start at H, the starts that reach the same answer kept once:
+    [(start, (system, x, residual))] in the order of the starts, the first of each set of
+    equal answers, and the last ConvergenceError (None if every start converged).  What
+    follows from an answer (H raised until the tail is small) depends on the answer only, so
+    the starts dropped here would give the same state again, to Newton's tolerance."""
+    system = HBSystem(model, period, H)
+    kept, last = [], None
+    for c0 in starts:
+        try:
+            x, rr, _ = newton(system, system.from_complex(c0), Omega, F, tol)
+        except ConvergenceError as e:
+            last = e
+            continue
+        big = max(1.0, float(np.max(np.abs(x))))
+        if any(float(np.max(np.abs(x - y))) <= SAME_START * big for _, (_, y, _) in kept):
+            continue
+        kept.append((c0, (system, x, rr)))
+    return kept, last
 
 
 def solve(model: Model, F, Omega, *, period=1, guess=None, mode=1, harmonic=1, n_harmonics=None, tol=1e-10,
@@ -269,11 +300,20 @@ def solve(model: Model, F, Omega, *, period=1, guess=None, mode=1, harmonic=1, n
             c[harmonic, mode - 1] = a0 * np.exp(-1j * ph)
             starts.append(c)
     found, last = [], None
-    for c0 in starts:
-        try:
-            found.append(_solve_adaptive(model, F, Omega, period, c0, H, adaptive, tol, harmonic_tol))
-        except ConvergenceError as e:
-            last = e
+    if adaptive and len(starts) > 1:                 # a scan of phases: equal answers go on once
+        kept, last = _converged_at(model, F, Omega, period, starts, H, tol)
+        for c0, first in kept:
+            try:
+                found.append(_solve_adaptive(model, F, Omega, period, c0, H, adaptive, tol, harmonic_tol,
+                                             first))
+            except ConvergenceError as e:
+                last = e
+    else:
+        for c0 in starts:
+            try:
+                found.append(_solve_adaptive(model, F, Omega, period, c0, H, adaptive, tol, harmonic_tol))
+            except ConvergenceError as e:
+                last = e
     if not found:
         given = "" if guess is None else f" (guess={checks.show(guess)})"
         raise ValueError(f"no periodic state found at Omega={Omega:.6g}, F={F:.6g} from "
