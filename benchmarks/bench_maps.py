@@ -14,6 +14,12 @@ Everything is measured here, in one run, one after the other (best of ``REPEAT``
   time on the process pool, for the same map (target ≤ 1.3); the cluster is started, and
   its workers have imported fracpipe, before the clock.
 
+* ``hb_sub_map_s`` and ``phase_merge_speedup``: a 6 x 6 subharmonic map over (α, Λ₁) by
+  harmonic balance, serial, where each grid point switches from the harmonic state at several
+  guesses and phases; the seconds, and the ratio (every phase taken through the raise of H) /
+  (phases merged where their Newton answers agree at the first H, as ``hb.solve`` does),
+  alternately in one run; the two maps are checked to be identical.
+
 The three HB maps are checked to be identical.  The last line is one JSON object.
 """
 import concurrent.futures
@@ -22,7 +28,7 @@ import json
 import numpy as np
 
 from fracpipe import Params, maps
-from timing import best_of
+from timing import alternately, best_of
 
 P = Params(alpha=0.3)
 REPEAT = 2
@@ -37,6 +43,34 @@ def _warm(_):
     maps.stable_count("primary", ("sigma", np.linspace(-0.1, 0.1, 3)), ("F", [50.0]), params=P, method="hb",
                       progress=False)
     return 0
+
+
+def bench_phase_merge():
+    """The beyond chapter's subharmonic map over (α, Λ₁) at σ = 2 (6 x 6, u = 3) by harmonic
+    balance, serial, with the phases of each switching guess merged where their Newton answers
+    agree at the first H (``fracpipe.hb.solve.SAME_START``, as the package does) and with every
+    phase taken through the raise of H (the threshold set to -1 for the run), alternately;
+    the two maps must be identical.  Returns (ratio every / merged, seconds merged)."""
+    import sys
+    sv = sys.modules["fracpipe.hb.solve"]
+    same_start = sv.SAME_START
+    sub = Params(u=3.0, alpha=0.5)
+    counts = {}
+
+    def run(option):
+        sv.SAME_START = same_start if option == "merged" else -1.0
+        try:
+            counts[option] = maps.stable_count("subharmonic", ("alpha", np.linspace(0.2, 1.0, 6)),
+                                               ("Lambda", np.linspace(0.2, 2.0, 6)), params=sub,
+                                               sigma=2.0, method="hb", progress=False).count
+        finally:
+            sv.SAME_START = same_start
+
+    times = alternately(run, ("merged", "every"), repeat=REPEAT)
+    assert np.array_equal(counts["merged"], counts["every"])
+    print(f"HB subharmonic map 6 x 6: phases merged {times['merged']:.2f} s, every phase to the end "
+          f"{times['every']:.2f} s (the same map)", flush=True)
+    return times["every"] / times["merged"], times["merged"]
 
 
 def main():
@@ -69,10 +103,12 @@ def main():
           flush=True)
     same = bool(np.array_equal(serial.count, pool.count) and np.array_equal(serial.count, dask.count))
     print(f"identical maps on the three executors: {same}")
+    merge, t_sub = bench_phase_merge()
     print(json.dumps({"mms_map_points_per_s": float(f"{n_mms / t_mms:.3g}"),
                       "hb_map_points_per_s": float(f"{n_hb / t_serial:.3g}"),
                       "scaling_2_workers": round(t_serial / t_pool, 2), "dask_overhead": round(t_dask / t_pool, 2),
-                      "identical": same, "hb_map_serial_s": round(t_serial, 2), "mms_map_s": round(t_mms, 3)}))
+                      "identical": same, "hb_map_serial_s": round(t_serial, 2), "mms_map_s": round(t_mms, 3),
+                      "hb_sub_map_s": round(t_sub, 2), "phase_merge_speedup": round(merge, 2)}))
 
 
 if __name__ == "__main__":
