@@ -403,7 +403,7 @@ class Model:
                 float(self.stiffness_norm))
 
     def _fractional_bound(self, r: float) -> float:
-        """max |c3|·r^α = ‖C3 s^α‖₂ for every \|s\| = r (C3 diagonal): the size of the fractional
+        """max |c3|·r^α = ‖C3 s^α‖₂ for every |s| = r (C3 diagonal): the size of the fractional
         term that the Floquet certificate's ρ bounds (``stability._rho``)."""
         return self._bounds[1] * r ** self.params.alpha
 
