@@ -397,7 +397,9 @@ def test_a_scan_of_phases_gives_the_state_every_start_taken_to_the_end_gives(alp
     """The phases of a guess whose Newton answers agree at the first H go on as one
     (solve._converged_at): the state is the one that the scan gives when every start is taken
     through the raise of H and the nearest to the guess is kept, to Newton's tolerance; the
-    starts dropped are those that reach an answer already found."""
+    starts dropped are those that reach an answer already found.  Among states equally near
+    (the time-shifted copies of one subharmonic state) the first in the order of the phases
+    is returned, not the one that rounding happens to put nearest."""
     sv = sys.modules["fracpipe.hb.solve"]               # (hb.solve is the function)
     m = Model(Params(u=3.0, alpha=alpha), n_modes=2)
     with warnings.catch_warnings():
@@ -418,7 +420,14 @@ def test_a_scan_of_phases_gives_the_state_every_start_taken_to_the_end_gives(alp
             every.append(sv._solve_adaptive(m, F, W, 3, c0, H, True, 1e-10, sv.HARMONIC_TOL))
         except sv.ConvergenceError:
             pass
-    ref = min(every, key=lambda s: abs(s.amplitude(1, 1) - a0))
+    # the nearest to a0; the three time-shifted copies of a subharmonic state have one
+    # amplitude to rounding, and the first of them in the order of the phases is returned
+    d = np.array([abs(s.amplitude(1, 1) - a0) for s in every])
+    near = [s for s, di in zip(every, d) if di <= d.min() + 1e-9 * max(a0, max(s.amplitude(1, 1) for s in every))]
+    ref = near[0]
+    if (alpha, a0) == (0.5, 8.0):
+        phases = {round(float(np.angle(s.harmonics[1, 0])), 6) for s in near}
+        assert len(phases) >= 2                          # copies tie here: the rule is exercised
     got = hb.solve(m, F, W, period=3, guess=a0, n_phases=8)
     kept, _ = sv._converged_at(m, F, W, 3, starts, H, 1e-10)
     assert 1 <= len(kept) <= len(every)
@@ -431,3 +440,33 @@ def test_a_scan_of_phases_gives_the_state_every_start_taken_to_the_end_gives(alp
         assert min(np.max(np.abs(s.harmonics[:min(s.n_harmonics, f.n_harmonics) + 1]
                                  - f.harmonics[:min(s.n_harmonics, f.n_harmonics) + 1]))
                    for f in finals) <= 1e-6 * max(1.0, np.max(np.abs(s.harmonics)))
+
+
+def test_equally_near_copies_of_a_subharmonic_state_are_decided_by_the_phases():
+    """The hb chapter's switch onto its 1:3 branch (u = 3, alpha = 0.5, two modes): of the
+    twelve phases, the upper state's three time-shifted copies are reached, their amplitudes
+    equal to 1e-15; rounding puts a later copy nearest the guess, and a rule that took the
+    nearest would return whichever copy rounding favours (it did: the chapter's time
+    integration from the branch moved in its 5th digit between a CI run and a local one).
+    The first copy in the order of the phases is returned."""
+    m = Model(Params(u=3.0, alpha=0.5), n_modes=2)
+    F, W, a0 = -34138.87582724938, 12.017433891620836, 6.296979859150314
+    sv = sys.modules["fracpipe.hb.solve"]
+    H = 11
+    lin = hb.HBSystem(m, 3, H)
+    c_lin = lin.complex_harmonics(lin.linear_solution(W, F))
+    every = []
+    for ph in np.linspace(0.0, 2.0 * np.pi, 12, endpoint=False):
+        c = c_lin.copy()
+        c[1, 0] = a0 * np.exp(-1j * ph)
+        try:
+            every.append(sv._solve_adaptive(m, F, W, 3, c, H, True, 1e-10, sv.HARMONIC_TOL))
+        except sv.ConvergenceError:
+            pass
+    a = np.array([s.amplitude(1, 1) for s in every])
+    upper = [s for s in every if abs(s.amplitude(1, 1) - a.max()) <= 1e-12 * a.max()]
+    phases = [float(np.angle(s.harmonics[1, 0])) for s in upper]
+    assert len(upper) >= 3 and len({round(p, 6) for p in phases}) == 3   # the three copies
+    got = hb.solve(m, F, W, period=3, guess=a0, n_phases=12)
+    assert got.amplitude(1, 1) == pytest.approx(a.max(), rel=1e-12)
+    assert np.angle(got.harmonics[1, 0]) == pytest.approx(phases[0], abs=1e-6)

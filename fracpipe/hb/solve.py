@@ -5,7 +5,10 @@ number of harmonics H is raised until the highest retained harmonics carry less 
 ``harmonic_tol`` (1e-8) of the response, unless it is given.  With a ``guess`` a0, the
 amplitude of harmonic ``harmonic`` of coordinate ``mode`` is set to a0 at a scan of phases
 (the rest from the linear response) and the converged state whose amplitude is nearest a0 is
-kept: a guess near a branch lands on it.
+kept: a guess near a branch lands on it.  The ν time-shifted copies of a period-ν state have
+one amplitude: among states equally near a0 (to :data:`SAME_DISTANCE`) the first in the order
+of the phases is kept, so that the copy (its phase, and so the start of a time integration
+from it) does not depend on rounding.
 
 A Caputo system has no exactly periodic solution: its memory of the start decays
 algebraically.  The harmonic balance computes the periodic limit that the response
@@ -208,6 +211,11 @@ def _solve_adaptive(model, F, Omega, period, x0_complex, H, adaptive, tol, harmo
 SAME_START = 1e-7
 
 
+#: states whose distances to the guess agree to this (relative to the guess or the largest
+#: amplitude) count as equally near: the first in the order of the phases is returned
+SAME_DISTANCE = 1e-9
+
+
 def _converged_at(model, F, Omega, period, starts, H, tol):
     """Newton's method from each start at H, the starts that reach the same answer kept once:
     [(start, (system, x, residual))] in the order of the starts, the first of each set of
@@ -320,4 +328,10 @@ def solve(model: Model, F, Omega, *, period=1, guess=None, mode=1, harmonic=1, n
                          f"{len(starts)} start(s){given}: {last}")
     if guess is None:
         return found[0]
-    return min(found, key=lambda s: abs(s.amplitude(mode, harmonic) - a0))
+    # the nearest to a0; distances equal to SAME_DISTANCE (the ν time-shifted copies of one
+    # period-ν state have one amplitude, to rounding) are decided by the order of the phases,
+    # not by the rounding, so that the copy returned (its phase) does not depend on the machine
+    amp = [s.amplitude(mode, harmonic) for s in found]
+    dist = [abs(a - a0) for a in amp]
+    near = min(dist) + SAME_DISTANCE * max(a0, max(amp))
+    return next(s for s, d in zip(found, dist) if d <= near)
