@@ -364,8 +364,9 @@ def _rho(P: _Hill):
     is invertible where that exceeds ‖Ĵ‖₂ ≤ ‖Ĵ‖_F: for every ρ ≥ ρ*, the root of
     ρ(ρ − ‖G‖) = max\|c3\|ρ^α + ‖Ĵ‖_F + e (approached from above by a fixed-point iteration,
     whose iterates all stay above it).  The stiffness ‖C1‖ does not enter: the bound of earlier
-    versions, ρ(ρ − ‖G‖ − max\|c3\|) = ‖C1‖ + ‖Ĵ‖_F, is 3x longer on the paper's pipe (41
-    against 13), and a longer rectangle needs more quadrature nodes."""
+    versions, ρ(ρ − ‖G‖ − max\|c3\|) = ‖C1‖ + ‖Ĵ‖_F, is about 4x longer on the paper's pipe
+    (41 against 9.6–10.8 along its primary curve), and a longer rectangle needs more
+    quadrature nodes."""
     gyro, c3, _ = P.model._bounds
     alpha = float(P.model.params.alpha)
     e = float(np.linalg.norm(P.J)) + P.model._stiffness_defect   # Frobenius: ≥ the 2-norm
