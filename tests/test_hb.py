@@ -391,6 +391,28 @@ def test_statistics_on_a_grid_and_checks_at_exact_detunings_do_not_depend_on_the
         compare.on_grid(primary(m).frequency_response(150.0, (-0.4, 0.25)), grid)
 
 
+_SV = sys.modules["fracpipe.hb.solve"]                  # the module (hb.solve is the function)
+_H_SCAN = 11                                             # the first H of a period-3 scan
+
+
+def _scan_every_start(m, F, W, a0, n_phases):
+    """The period-3 scan of ``hb.solve(..., guess=a0)`` at H = 11 written out: the starts (the
+    linear response with a0 at each phase on the Ω/3 harmonic of mode 1) and the state each
+    start reaches when taken through the whole raise of H on its own (no merging)."""
+    lin = hb.HBSystem(m, 3, _H_SCAN)
+    c_lin = lin.complex_harmonics(lin.linear_solution(W, F))
+    starts, every = [], []
+    for ph in np.linspace(0.0, 2.0 * np.pi, n_phases, endpoint=False):
+        c = c_lin.copy()
+        c[1, 0] = a0 * np.exp(-1j * ph)
+        starts.append(c)
+        try:
+            every.append(_SV._solve_adaptive(m, F, W, 3, c, _H_SCAN, True, 1e-10, _SV.HARMONIC_TOL))
+        except _SV.ConvergenceError:
+            pass
+    return starts, every
+
+
 @pytest.mark.parametrize("alpha, a0, sigma", [(0.5, 8.0, 2.0), (0.5, 3.0, 2.0), (0.3, 1.0, 4.0),
                                               (0.5, 0.5, -1.0)])
 def test_a_scan_of_phases_gives_the_state_every_start_taken_to_the_end_gives(alpha, a0, sigma):
@@ -400,26 +422,13 @@ def test_a_scan_of_phases_gives_the_state_every_start_taken_to_the_end_gives(alp
     starts dropped are those that reach an answer already found.  Among states equally near
     (the time-shifted copies of one subharmonic state) the first in the order of the phases
     is returned, not the one that rounding happens to put nearest."""
-    sv = sys.modules["fracpipe.hb.solve"]               # (hb.solve is the function)
+    sv, H = _SV, _H_SCAN
     m = Model(Params(u=3.0, alpha=alpha), n_modes=2)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         sb = subharmonic(Model(Params(u=3.0, alpha=alpha), n_modes=1), 1, Lambda=1.0)
         F, W = float(sb.force(sigma)), float(sb.Omega(sigma))
-    H = 11                                               # the first H of a period-3 scan
-    lin = hb.HBSystem(m, 3, H)
-    c_lin = lin.complex_harmonics(lin.linear_solution(W, F))
-    starts = []
-    for ph in np.linspace(0.0, 2.0 * np.pi, 8, endpoint=False):
-        c = c_lin.copy()
-        c[1, 0] = a0 * np.exp(-1j * ph)
-        starts.append(c)
-    every = []
-    for c0 in starts:                                    # every start to the end (no merging)
-        try:
-            every.append(sv._solve_adaptive(m, F, W, 3, c0, H, True, 1e-10, sv.HARMONIC_TOL))
-        except sv.ConvergenceError:
-            pass
+    starts, every = _scan_every_start(m, F, W, a0, 8)
     # the nearest to a0; the three time-shifted copies of a subharmonic state have one
     # amplitude to rounding, and the first of them in the order of the phases is returned
     d = np.array([abs(s.amplitude(1, 1) - a0) for s in every])
@@ -451,18 +460,7 @@ def test_equally_near_copies_of_a_subharmonic_state_are_decided_by_the_phases():
     The first copy in the order of the phases is returned."""
     m = Model(Params(u=3.0, alpha=0.5), n_modes=2)
     F, W, a0 = -34138.87582724938, 12.017433891620836, 6.296979859150314
-    sv = sys.modules["fracpipe.hb.solve"]
-    H = 11
-    lin = hb.HBSystem(m, 3, H)
-    c_lin = lin.complex_harmonics(lin.linear_solution(W, F))
-    every = []
-    for ph in np.linspace(0.0, 2.0 * np.pi, 12, endpoint=False):
-        c = c_lin.copy()
-        c[1, 0] = a0 * np.exp(-1j * ph)
-        try:
-            every.append(sv._solve_adaptive(m, F, W, 3, c, H, True, 1e-10, sv.HARMONIC_TOL))
-        except sv.ConvergenceError:
-            pass
+    _, every = _scan_every_start(m, F, W, a0, 12)
     a = np.array([s.amplitude(1, 1) for s in every])
     upper = [s for s in every if abs(s.amplitude(1, 1) - a.max()) <= 1e-12 * a.max()]
     phases = [float(np.angle(s.harmonics[1, 0])) for s in upper]
