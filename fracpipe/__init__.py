@@ -47,12 +47,20 @@ The parts, in the order a computation goes through them
     Files written whole or not at all, and the output-path policy.
 """
 from . import checks
-from .curves import Branches, ResponseCurve
-from .mms import (CONVENTIONS, DEFAULT, Convention, Lambda_from_force, PrimaryResonance, SubharmonicResonance,
-                  SuperharmonicResonance, ValidityWarning, force_from_Lambda, free_decay, primary, subharmonic,
-                  superharmonic)
-from .model import Model, Params, PhysicalPipe, critical_velocity, fractional, linear, mode_shape
-from .simulate import IntegrationError, IntegrationResult, integrate
+
+#: where each public name lives; it is imported on first use (``from fracpipe import Model``
+#: or ``fracpipe.Model``), so ``import fracpipe`` and the command line start without SciPy's
+#: integrators or numba until a computation needs them
+_NAMES = {
+    "Params": "model", "PhysicalPipe": "model", "Model": "model", "mode_shape": "model",
+    "critical_velocity": "model", "linear": "model", "fractional": "model",
+    "primary": "mms", "superharmonic": "mms", "subharmonic": "mms", "free_decay": "mms",
+    "force_from_Lambda": "mms", "Lambda_from_force": "mms", "PrimaryResonance": "mms",
+    "SuperharmonicResonance": "mms", "SubharmonicResonance": "mms", "CONVENTIONS": "mms",
+    "DEFAULT": "mms", "Convention": "mms", "ValidityWarning": "mms",
+    "integrate": "simulate", "IntegrationResult": "simulate", "IntegrationError": "simulate",
+    "Branches": "curves", "ResponseCurve": "curves",
+}
 
 __all__ = [
     "Params", "PhysicalPipe", "Model", "mode_shape", "critical_velocity", "linear", "fractional",
@@ -68,8 +76,16 @@ _LAZY = ("figures", "hb", "maps", "cli", "mms", "model", "simulate", "curves", "
          "convergence", "output")
 
 
-def __getattr__(name):  # the heavier parts load on first use (matplotlib for figures)
+def __getattr__(name):  # every part loads on first use (matplotlib for figures)
+    import importlib
+    if name in _NAMES:
+        value = getattr(importlib.import_module(f".{_NAMES[name]}", __name__), name)
+        globals()[name] = value
+        return value
     if name in _LAZY:
-        import importlib
         return importlib.import_module(f".{name}", __name__)
     raise AttributeError(f"module 'fracpipe' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_NAMES) | set(_LAZY))

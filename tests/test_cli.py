@@ -82,3 +82,37 @@ def test_simulate_single_frequency():
     pr = primary(Model(Params(), n_modes=1), convention="derived")
     (a_mms,) = pr.amplitudes(6.9 - pr.omega, 10.0)
     assert amp == pytest.approx(a_mms, rel=0.1)
+
+
+def test_a_refused_argument_is_answered_before_the_heavy_parts_load():
+    # the packages load their parts on first use: the arguments are checked without SciPy's
+    # root finders and integrators, numba or matplotlib (benchmarks/bench_cli.py times it)
+    code = ("import sys, fracpipe.cli\n"
+            "assert fracpipe.cli.main(['curve', 'primary', '--F', 'nan']) == 2\n"
+            "assert fracpipe.cli.main(['figure', '0']) == 2\n"
+            "heavy = ('numba', 'scipy.optimize', 'scipy.integrate', 'scipy.special', 'matplotlib')\n"
+            "print(sorted(m for m in heavy if m in sys.modules))")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr[-1000:]
+    assert r.stdout.strip() == "[]", r.stdout
+    assert "--F" in r.stderr and "N=0" in r.stderr
+
+
+def test_the_lazy_packages_give_the_same_names_in_any_import_order():
+    # the analyses share their modules' names: fracpipe.mms.primary is the function however
+    # the module was first imported, and every public name resolves
+    code = ("import fracpipe.mms.primary, fracpipe.mms.subharmonic\n"
+            "from fracpipe.mms.superharmonic import SuperharmonicResonance\n"
+            "import fracpipe, fracpipe.mms as mms, fracpipe.model as model\n"
+            "assert callable(mms.primary) and mms.primary.__module__ == 'fracpipe.mms.primary'\n"
+            "assert callable(mms.superharmonic) and callable(fracpipe.subharmonic)\n"
+            "from fracpipe.mms import primary\n"
+            "assert primary is fracpipe.primary is mms.primary\n"
+            "assert fracpipe.linear is model.linear and model.fractional.__name__ == 'fracpipe.model.fractional'\n"
+            "assert set(fracpipe.__all__) <= set(dir(fracpipe)) and set(mms.__all__) <= set(dir(mms))\n"
+            "ns = {}\n"
+            "exec('from fracpipe import *', ns)\n"
+            "assert all(n in ns for n in fracpipe.__all__)\n"
+            "print('ok')")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode == 0 and r.stdout.strip() == "ok", r.stderr[-1500:]

@@ -17,14 +17,46 @@ free
 symbolic
     The symbolic engine: the derivation itself, and the audit of the printed equations.
 """
-from .conventions import CONVENTIONS, DEFAULT, Convention, resolve
-from .free import FreeDecay, free_decay
-from .primary import PrimaryResonance, primary
-from .secondary import Lambda_from_force, force_from_Lambda
-from .subharmonic import SubharmonicResonance, subharmonic
-from .superharmonic import SuperharmonicResonance, superharmonic
-from .validity import ValidityWarning
+import sys
+import types
+
+#: where each name lives, imported on first use: the command line needs the conventions only,
+#: not SciPy's root finders or the compiled kernels of the slow flows
+_NAMES = {"CONVENTIONS": "conventions", "DEFAULT": "conventions", "Convention": "conventions",
+          "resolve": "conventions", "FreeDecay": "free", "free_decay": "free",
+          "PrimaryResonance": "primary", "primary": "primary", "Lambda_from_force": "secondary",
+          "force_from_Lambda": "secondary", "SubharmonicResonance": "subharmonic",
+          "subharmonic": "subharmonic", "SuperharmonicResonance": "superharmonic",
+          "superharmonic": "superharmonic", "ValidityWarning": "validity"}
 
 __all__ = ["primary", "superharmonic", "subharmonic", "free_decay", "force_from_Lambda", "Lambda_from_force",
            "PrimaryResonance", "SuperharmonicResonance", "SubharmonicResonance", "FreeDecay",
            "Convention", "CONVENTIONS", "DEFAULT", "resolve", "ValidityWarning"]
+
+
+def __getattr__(name):
+    import importlib
+    if name in _NAMES:
+        value = getattr(importlib.import_module(f".{_NAMES[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_NAMES))
+
+
+class _Package(types.ModuleType):
+    """``fracpipe.mms.primary`` (and ``superharmonic``, ``subharmonic``) is the analysis, as it
+    was when this package imported everything at once, although its module has the same name:
+    the import system binds a submodule to its package when it is first imported, and that
+    binding is declined here (the module stays in ``sys.modules``)."""
+
+    def __setattr__(self, name, value):
+        if isinstance(value, types.ModuleType) and name in _NAMES and name == _NAMES[name]:
+            return
+        super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _Package

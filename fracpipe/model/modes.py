@@ -35,7 +35,6 @@ from __future__ import annotations
 import functools
 
 import numpy as np
-from scipy.optimize import brentq
 
 from .. import checks
 
@@ -67,6 +66,7 @@ def eigenvalue(n, supports="pinned-pinned") -> float:
     n = checks.integer(n, "n", 1, 10_000)
     if supports == "pinned-pinned":
         return n * np.pi
+    from scipy.optimize import brentq       # here: the pinned pipe and the command line need no SciPy
     f, bracket = _frequency_equation(supports)
     return float(brentq(f, *bracket(n), xtol=1e-15, rtol=1e-15, maxiter=200))
 
