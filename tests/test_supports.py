@@ -98,12 +98,12 @@ def test_beam_limit():
 @pytest.mark.parametrize("supports", SUPPORTS)
 def test_modes_orthonormal_and_end_conditions(supports):
     N = 8
-    gram = np.empty((N, N))
-    for j in range(N):
-        for k in range(j, N):
-            gram[j, k] = gram[k, j] = integrate.quad(
-                lambda x: mode_shape(j + 1, x, 0, supports) * mode_shape(k + 1, x, 0, supports),
-                0, 1, limit=400, epsabs=1e-15, epsrel=1e-14)[0]
+    # Gauss-Legendre on 200 nodes: exact to rounding for these products (entire functions of
+    # frequency below 2 lambda_8 < 60, well inside what 200 nodes resolve)
+    x, w = np.polynomial.legendre.leggauss(200)
+    x, w = 0.5 * (x + 1.0), 0.5 * w
+    phi = np.array([mode_shape(n, x, 0, supports) for n in range(1, N + 1)])
+    gram = (phi * w) @ phi.T
     assert np.max(np.abs(gram - np.eye(N))) < 1e-12
     left = (0, 2) if supports == "pinned-pinned" else (0, 1)
     right = (0, 1) if supports == "clamped-clamped" else (0, 2)
