@@ -20,6 +20,13 @@ Everything is measured here, in one run, one after the other (best of ``REPEAT``
   (phases merged where their Newton answers agree at the first H, as ``hb.solve`` does),
   alternately in one run; the two maps are checked to be identical.
 
+* ``grid_rows_speedup``: the rows of the hb chapter's error maps (ten primary curves over σ at
+  F̄ from 5 to 400, 53 grid detunings; eight superharmonic ones, 33), each a continuation
+  followed by its certified states at the grid values (``compare.on_grid``): continued with a
+  Floquet verdict at every step / continued without verdicts (``stability=False``), the grid
+  states certified from value to value (``hb.grid_states``); alternately in one run, best of
+  ``REPEAT``, the grid states checked to be identical (amplitudes bit for bit, verdicts).
+
 The three HB maps are checked to be identical.  The last line is one JSON object.
 """
 import concurrent.futures
@@ -73,6 +80,42 @@ def bench_phase_merge():
     return times["every"] / times["merged"], times["merged"]
 
 
+def bench_grid_rows():
+    """The hb chapter's error-map rows with and without verdicts along the continuation (module
+    text); returns the ratio with / without and the seconds without."""
+    from fracpipe import Model, compare, primary, superharmonic
+    m_p = Model(P.replace(u=2.0), n_modes=2)
+    sig_p, F_p = np.linspace(-0.4, 0.25, 53), np.geomspace(5.0, 400.0, 10)
+    sup = P.replace(u=3.0, alpha=0.5)
+    m_s = Model(sup, n_modes=2)
+    sh1 = superharmonic(Model(sup, n_modes=1), Lambda=1.0)
+    peak = sh1.peak()[0]
+    F_s = [abs(float(superharmonic(Model(sup, n_modes=1), 1, Lambda=L).force(peak)))
+           for L in np.geomspace(0.1, 1.2, 8)]
+    sig_s = np.linspace(-0.45, 0.35, 33)
+    grids = {}
+
+    def run(option):
+        flag = option == "with"
+        out = []
+        for F in F_p:
+            c = primary(m_p, 1).frequency_response(F, (sig_p[0], sig_p[-1]), method="hb", ds_max=1 / 40,
+                                                   stability=flag)
+            out.append(compare.on_grid(c, sig_p))
+        for F in F_s:
+            c = superharmonic(m_s, F=F).frequency_response((-0.45, 0.35), method="hb", ds_max=1 / 20,
+                                                          stability=flag)
+            out.append(compare.on_grid(c, sig_s))
+        grids[option] = out
+
+    times = alternately(run, ("with", "without"), repeat=REPEAT)
+    for a, b in zip(grids["with"], grids["without"]):
+        assert np.array_equal(a.x, b.x) and np.array_equal(a.a, b.a) and np.array_equal(a.stable, b.stable)
+    print(f"error-map rows of the hb chapter: verdicts along the way {times['with']:.2f} s, "
+          f"at the grid values only {times['without']:.2f} s (the same grid states)", flush=True)
+    return times["with"] / times["without"], times["without"]
+
+
 def main():
     sig_m, F_m = np.linspace(-0.4, 0.4, 201), np.geomspace(5.0, 400.0, 101)
     maps.stable_count("primary", ("sigma", sig_m[:5]), ("F", F_m[:2]), params=P)
@@ -104,11 +147,13 @@ def main():
     same = bool(np.array_equal(serial.count, pool.count) and np.array_equal(serial.count, dask.count))
     print(f"identical maps on the three executors: {same}")
     merge, t_sub = bench_phase_merge()
+    rows, t_rows = bench_grid_rows()
     print(json.dumps({"mms_map_points_per_s": float(f"{n_mms / t_mms:.3g}"),
                       "hb_map_points_per_s": float(f"{n_hb / t_serial:.3g}"),
                       "scaling_2_workers": round(t_serial / t_pool, 2), "dask_overhead": round(t_dask / t_pool, 2),
                       "identical": same, "hb_map_serial_s": round(t_serial, 2), "mms_map_s": round(t_mms, 3),
-                      "hb_sub_map_s": round(t_sub, 2), "phase_merge_speedup": round(merge, 2)}))
+                      "hb_sub_map_s": round(t_sub, 2), "phase_merge_speedup": round(merge, 2),
+                      "grid_rows_s": round(t_rows, 2), "grid_rows_speedup": round(rows, 2)}))
 
 
 if __name__ == "__main__":

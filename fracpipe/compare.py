@@ -96,19 +96,22 @@ def on_grid(curve: ResponseCurve, grid) -> ResponseCurve:
 
     Statistics over the points of a continuation (a median error, a largest value) depend on
     where it stepped, which rounding can change from one machine to another; over these they
-    depend on the branch and the grid only.
+    depend on the branch and the grid only.  Where only these states count, the curve can be
+    traced without verdicts (``frequency_response(..., method="hb", stability=False)``): the
+    states here are certified all the same (:func:`fracpipe.hb.grid_states`).
 
     Returns
     -------
     ResponseCurve
         x (each grid value once per crossing, in the grid's order), a, stable; no folds.
     """
-    from .hb.continuation import states_at
+    from .hb.continuation import grid_states
     r, omega_n, mode = _hb_curve(curve)
     grid = checks.real_array(grid, "grid", -checks.FLOAT_LIMIT, checks.FLOAT_LIMIT, ndim=1)
     x, a, st = [], [], []
-    for s in grid:
-        for state in states_at(curve.source, float(r.Omega(s, omega_n))):
+    at = grid_states(curve.source, [float(r.Omega(s, omega_n)) for s in grid])
+    for s, states in zip(grid, at):
+        for state in states:
             if state is None or state.stable is None:
                 continue
             x.append(float(s))

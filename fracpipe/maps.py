@@ -357,27 +357,18 @@ def _crossings(branch, grid, to_param=None):
     of the branch is solved at the grid value and takes the verdict of that state itself
     (:func:`fracpipe.hb.continuation.states_at`); a crossing that cannot be solved or certified
     counts as undetermined."""
-    from .hb.continuation import states_at
-    from .hb.stability import floquet
+    from .hb.continuation import grid_states
     stable = np.zeros(len(grid), int)
     undet = np.zeros(len(grid), int)
     if branch is None or len(branch.states) == 0:
         return stable, undet
-    prev = []                     # the Floquet results at the last grid value, crossing by crossing
-    for j, g in enumerate(grid):
-        value = float(g) if to_param is None else float(to_param(g))
-        here = []
-        for c, st in enumerate(states_at(branch, value)):
-            if st is not None and "floquet" not in st.__dict__:
-                # warm-started from the same crossing at the last grid value, as along a curve
-                # (the verdict is certified either way; a poor start falls back to the search)
-                st.__dict__["floquet"] = floquet(st, prev[c] if c < len(prev) else None)
-            here.append(None if st is None else st.floquet)
+    values = [float(g) if to_param is None else float(to_param(g)) for g in grid]
+    for j, here in enumerate(grid_states(branch, values)):
+        for st in here:
             if st is None or st.stable is None:
                 undet[j] += 1
             elif st.stable:
                 stable[j] += 1
-        prev = here
     return stable, undet
 
 

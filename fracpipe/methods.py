@@ -56,7 +56,7 @@ STEPS_PER_PERIOD = 512
 #: options each method accepts (beyond the common arguments)
 OPTIONS = {
     "mms": (),
-    "hb": ("ds_max", "max_points", "guess"),
+    "hb": ("ds_max", "max_points", "guess", "stability"),
     "simulate": ("settle_periods", "measure_periods", "steps_per_period", "integrator", "drift_tol"),
 }
 

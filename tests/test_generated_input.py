@@ -93,6 +93,7 @@ BASE = {
     "fracpipe.hb.switch_to_subharmonic": dict(state=STATE, a0=1.0),
     "fracpipe.hb.subharmonic_states": dict(state=STATE, guesses=[1.0]),
     "fracpipe.hb.states_at": dict(branch=BRANCH, value=float(BRANCH.values[2])),
+    "fracpipe.hb.grid_states": dict(branch=BRANCH, values=[float(BRANCH.values[2]), float(BRANCH.values[3])]),
     "fracpipe.compare.check_by_simulation": dict(curve=HBCURVE, picks=[float(HBCURVE.x[2])],
                                                  settle_periods=1, measure_periods=1,
                                                  steps_per_period=16),

@@ -468,3 +468,27 @@ def test_equally_near_copies_of_a_subharmonic_state_are_decided_by_the_phases():
     got = hb.solve(m, F, W, period=3, guess=a0, n_phases=12)
     assert got.amplitude(1, 1) == pytest.approx(a.max(), rel=1e-12)
     assert np.angle(got.harmonics[1, 0]) == pytest.approx(phases[0], abs=1e-6)
+
+
+def test_a_branch_traced_without_verdicts_gives_the_same_certified_grid_states():
+    # frequency_response(..., method="hb", stability=False): no Floquet analysis along the
+    # way, every point undetermined; compare.on_grid then certifies the states at the grid
+    # values itself (hb.grid_states), with the verdicts of the branch traced with them
+    from fracpipe import compare
+    pr = primary(Model(Params(alpha=0.3), n_modes=2), 1)
+    grid = np.linspace(-0.4, 0.25, 27)
+    c1 = pr.frequency_response(150.0, (-0.4, 0.25), method="hb", ds_max=1 / 20)
+    c0 = pr.frequency_response(150.0, (-0.4, 0.25), method="hb", ds_max=1 / 20, stability=False)
+    assert c0.source.verdicts is False and c1.source.verdicts is True
+    assert c0.undetermined.all() and not c0.stable.any()
+    assert c1.stable.sum() > len(c1.x) // 2 and not c1.undetermined[1:-1].all()
+    assert np.array_equal(c0.x, c1.x) and np.array_equal(c0.a, c1.a)      # the same steps
+    assert not any("floquet" in s.__dict__ for s in c0.source.states)
+    g1, g0 = compare.on_grid(c1, grid), compare.on_grid(c0, grid)
+    assert len(g0.x) > len(grid)                                           # three crossings in the band
+    assert np.array_equal(g0.x, g1.x) and np.array_equal(g0.a, g1.a)
+    assert np.array_equal(g0.stable, g1.stable) and 0 < g0.stable.sum() < len(g0.x)
+    per_value = hb.grid_states(c0.source, [float(pr.Omega(s)) for s in grid])
+    assert all(st is not None and st.stable is not None for here in per_value for st in here)
+    with pytest.raises(ValueError, match="stability"):
+        pr.frequency_response(150.0, (-0.4, 0.25), method="hb", stability="no")

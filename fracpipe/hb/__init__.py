@@ -18,7 +18,8 @@ stability
     verdict (True, False, or None when undetermined).
 continuation
     :func:`continue_curve`: pseudo-arclength continuation in Ω, F̄ or any ``Params`` field, folds;
-    :func:`states_at`: the states of a branch at one parameter value, each with its own verdict.
+    :func:`states_at`: the states of a branch at one parameter value, each with its own verdict;
+    :func:`grid_states`: at many, their verdicts warm-started from value to value.
 curves
     :func:`frequency_branch`, :func:`force_branch` in the book's detunings for the three
     resonances (every branch crossing the window) and :func:`curve` (their ResponseCurve):
@@ -31,13 +32,13 @@ periodic limit that the response approaches (with the steady-state derivative of
 and Hill's test detects exponential instability of that limit: "stable" means that no
 perturbation grows exponentially; decay may be algebraic, as the Caputo memory fades.
 """
-from .continuation import Branch, continue_curve, states_at
+from .continuation import Branch, continue_curve, grid_states, states_at
 from .curves import (KINDS, curve, force_branch, frequency_branch, start_state,
                      subharmonic_states, switch_to_subharmonic)
 from .residual import HBSystem
 from .solve import PeriodicState, solve
 from .stability import Floquet, floquet
 
-__all__ = ["solve", "start_state", "PeriodicState", "continue_curve", "Branch", "states_at", "frequency_branch",
-           "force_branch", "curve", "switch_to_subharmonic", "subharmonic_states", "floquet", "Floquet", "HBSystem",
-           "KINDS"]
+__all__ = ["solve", "start_state", "PeriodicState", "continue_curve", "Branch", "states_at", "grid_states",
+           "frequency_branch", "force_branch", "curve", "switch_to_subharmonic", "subharmonic_states", "floquet",
+           "Floquet", "HBSystem", "KINDS"]

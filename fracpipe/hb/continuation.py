@@ -57,6 +57,11 @@ class Branch:
     breaks : tuple of int
         Where a new piece of the branch starts (a branch cropped to a window that it leaves
         and re-enters); empty for one continuous piece.
+    verdicts : bool
+        Whether the continuation gave every state its Floquet verdict along the way
+        (``continue_curve(..., stability=True)``).  Without them :meth:`curve` reports every
+        point undetermined; a state still computes its own verdict when asked for, and
+        :func:`grid_states` solves and certifies the states at chosen values.
     """
 
     param: str
@@ -66,6 +71,7 @@ class Branch:
     stop_reason: str
     fold_index: tuple = ()
     breaks: tuple = ()
+    verdicts: bool = True
 
     def ordered(self):
         """The states in the order of the branch with the fold states in their places, and the
@@ -160,7 +166,8 @@ class Branch:
         """
         xmap = (lambda v: v) if x is None else x
         a = np.array([s.amplitude(mode, harmonic) for s in self.states])
-        verdict = [s.stable for s in self.states]
+        # a branch continued without verdicts: undetermined, not computed here one by one
+        verdict = [s.stable if self.verdicts else None for s in self.states]
         stable = np.array([v is True for v in verdict], bool)
         undetermined = np.array([v is None for v in verdict], bool)
         fa = np.array([s.amplitude(mode, harmonic) for s in self.folds])
@@ -306,6 +313,36 @@ def states_at(branch, value):
             xa, xb = a.system.pad(a.x, big), b.system.pad(b.x, big)
             if np.linalg.norm(xa - xb) <= 1e-7 * max(np.linalg.norm(xa), 1e-300):
                 out[i] = out[j] = None
+    return out
+
+
+def grid_states(branch, values) -> list:
+    """The states of a continued branch at each of ``values`` of its parameter, every crossing
+    solved there (:func:`states_at`) with its certified Floquet verdict.
+
+    A crossing whose state has no verdict yet (the branch was continued without them, or the
+    state was landed between two without) is warm-started from the same crossing at the last
+    value, as a continuation warm-starts each state from the one before; the verdict is
+    certified either way (a poor start falls back to the global search), so only the cost
+    depends on it.
+
+    Returns
+    -------
+    list of list
+        One list per value: its crossings in the branch's order, None where one cannot be
+        solved (see :func:`states_at`).
+    """
+    from .stability import floquet
+    checks.instance(branch, "branch", Branch, "a fracpipe.hb.Branch")
+    values = checks.real_array(values, "values", -checks.FLOAT_LIMIT, checks.FLOAT_LIMIT, ndim=1)
+    out, prev = [], []            # the Floquet results at the last value, crossing by crossing
+    for value in values:
+        here = states_at(branch, value)
+        for c, st in enumerate(here):
+            if st is not None and "floquet" not in st.__dict__:
+                st.__dict__["floquet"] = floquet(st, prev[c] if c < len(prev) else None)
+        prev = [None if st is None else st.floquet for st in here]
+        out.append(here)
     return out
 
 
@@ -530,7 +567,7 @@ def continue_curve(state: PeriodicState, param="Omega", stop=None, *, ds=None, d
         import warnings
         warnings.warn(reason, RuntimeWarning, stacklevel=2)
     return Branch(param=param, values=np.array(values), states=tuple(states), folds=tuple(folds), stop_reason=reason,
-                  fold_index=tuple(fold_index))
+                  fold_index=tuple(fold_index), verdicts=prob.stability)
 
 
 def _locate_fold(prob, correct, tangent, z, t, ds, xs, ps, H):

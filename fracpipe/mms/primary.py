@@ -175,8 +175,11 @@ class PrimaryResonance(ResonanceAnalysis):
             response of the model, every branch, certified stability) or time integration
             (the stable states reached sweeping up and down).
         **options
-            ``"hb"``: ``ds_max``, ``max_points``; ``"simulate"``: ``settle_periods``,
-            ``measure_periods``, ``steps_per_period``, ``integrator``, ``drift_tol``.
+            ``"hb"``: ``ds_max``, ``max_points``, ``stability`` (default True; False traces
+            the branch without Floquet verdicts, every point then undetermined, for
+            :func:`fracpipe.compare.on_grid`, which certifies its own states); ``"simulate"``:
+            ``settle_periods``, ``measure_periods``, ``steps_per_period``, ``integrator``,
+            ``drift_tol``.
 
         Returns
         -------
