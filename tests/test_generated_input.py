@@ -52,7 +52,9 @@ with warnings.catch_warnings():
     SB = subharmonic(M2, Lambda=1.0)
     SBF = subharmonic(Model(Params(u=3.0, alpha=0.5)), F=-40000.0)
     STATE = hb.solve(M1, 10.0, 6.8)
-    BRANCH = hb.continue_curve(STATE, "Omega", 7.0, ds_max=0.05, max_points=6, stability=False)
+    # with its verdicts: the Floquet kernels compile here, not inside a timed case (on a
+    # fresh clone that takes longer than TIMEOUT)
+    BRANCH = hb.continue_curve(STATE, "Omega", 7.0, ds_max=0.05, max_points=6)
     CURVE = PR.frequency_response(10.0, (-0.2, 0.2), n=9)
     HBCURVE = hb.curve(BRANCH, "primary", 1, "sigma")
     BRANCHES = PR.branches(CURVE.x, 10.0)
