@@ -76,16 +76,26 @@ _LAZY = ("figures", "hb", "maps", "cli", "mms", "model", "simulate", "curves", "
          "convergence", "output")
 
 
-def __getattr__(name):  # every part loads on first use (matplotlib for figures)
+def _lazy(namespace, names, modules=()):
+    """``(__getattr__, __dir__)`` for a package whose public ``names`` (name → submodule) and
+    ``modules`` load on first use; a name, once loaded, is kept in ``namespace``."""
     import importlib
-    if name in _NAMES:
-        value = getattr(importlib.import_module(f".{_NAMES[name]}", __name__), name)
-        globals()[name] = value
-        return value
-    if name in _LAZY:
-        return importlib.import_module(f".{name}", __name__)
-    raise AttributeError(f"module 'fracpipe' has no attribute {name!r}")
+    package = namespace["__name__"]
+
+    def __getattr__(name):
+        if name in names:
+            value = getattr(importlib.import_module(f".{names[name]}", package), name)
+            namespace[name] = value
+            return value
+        if name in modules:
+            return importlib.import_module(f".{name}", package)
+        raise AttributeError(f"module {package!r} has no attribute {name!r}")
+
+    def __dir__():
+        return sorted(set(namespace) | set(names) | set(modules))
+
+    return __getattr__, __dir__
 
 
-def __dir__():
-    return sorted(set(globals()) | set(_NAMES) | set(_LAZY))
+# every part loads on first use (matplotlib for figures)
+__getattr__, __dir__ = _lazy(globals(), _NAMES, _LAZY)

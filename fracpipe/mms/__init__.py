@@ -20,6 +20,8 @@ symbolic
 import sys
 import types
 
+from .. import _lazy
+
 #: where each name lives, imported on first use: the command line needs the conventions only,
 #: not SciPy's root finders or the compiled kernels of the slow flows
 _NAMES = {"CONVENTIONS": "conventions", "DEFAULT": "conventions", "Convention": "conventions",
@@ -34,17 +36,7 @@ __all__ = ["primary", "superharmonic", "subharmonic", "free_decay", "force_from_
            "Convention", "CONVENTIONS", "DEFAULT", "resolve", "ValidityWarning"]
 
 
-def __getattr__(name):
-    import importlib
-    if name in _NAMES:
-        value = getattr(importlib.import_module(f".{_NAMES[name]}", __name__), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__():
-    return sorted(set(globals()) | set(_NAMES))
+__getattr__, __dir__ = _lazy(globals(), _NAMES)
 
 
 class _Package(types.ModuleType):

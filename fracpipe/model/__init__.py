@@ -14,6 +14,8 @@ linear
 fractional
     The Caputo derivative and its action on harmonics.
 """
+from .. import _lazy
+
 #: where each name lives, imported on first use (the fractional operator needs SciPy's
 #: integrators, which the parameters and the command line do not)
 _NAMES = {"Model": "galerkin", "mode_shape": "galerkin", "Params": "params",
@@ -23,16 +25,4 @@ _MODULES = ("fractional", "linear", "galerkin", "params", "physical", "modes")
 __all__ = ["Params", "Model", "PhysicalPipe", "mode_shape", "critical_velocity", "linear", "fractional"]
 
 
-def __getattr__(name):
-    import importlib
-    if name in _NAMES:
-        value = getattr(importlib.import_module(f".{_NAMES[name]}", __name__), name)
-        globals()[name] = value
-        return value
-    if name in _MODULES:
-        return importlib.import_module(f".{name}", __name__)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__():
-    return sorted(set(globals()) | set(_NAMES) | set(_MODULES))
+__getattr__, __dir__ = _lazy(globals(), _NAMES, _MODULES)
