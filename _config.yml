@@ -60,6 +60,7 @@ sphinx:
     localmathjax: book/_ext
     docbars: book/_ext
     parallelread: book/_ext
+    precompile: book/_ext
   extra_extensions:
     - sphinx.ext.autodoc
     - sphinx.ext.napoleon

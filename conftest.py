@@ -34,9 +34,34 @@ def _imported_from(cwd):
     return pathlib.Path(out.stdout.strip()).parents[1], None
 
 
+_PRECOMPILED = {}
+
+
+def _parallel(config):
+    """True in the controller of a run on several workers (pytest-xdist's ``-n``)."""
+    n = getattr(config.option, "numprocesses", None)
+    return (not hasattr(config, "workerinput") and n not in (None, 0)
+            and getattr(config.option, "dist", "no") != "no")
+
+
 def pytest_configure(config):
     from threadpoolctl import threadpool_limits
     threadpool_limits(limits=1)          # numpy may be loaded already: limit it in this process too
+    if _parallel(config):
+        # on a fresh checkout every worker and notebook kernel would compile the numba kernels
+        # by itself; written once first, on every core (fracpipe.precompile), they load instead
+        from fracpipe.precompile import precompile
+        _PRECOMPILED.update(precompile())
+
+
+def pytest_report_header(config):
+    if not _PRECOMPILED:
+        return None
+    if _PRECOMPILED["warm"]:
+        return "fracpipe kernels: numba's cache is written"
+    failed = _PRECOMPILED["failed"]
+    return (f"fracpipe kernels: compiled in {_PRECOMPILED['seconds']:.1f} s before the workers start"
+            + (f" (failed, left to the workers: {', '.join(failed)})" if failed else ""))
 
 
 def pytest_sessionstart(session):
