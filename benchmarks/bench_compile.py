@@ -20,6 +20,12 @@ integrators.  It runs in a fresh interpreter on a copy of the package without an
   ``cold_s − warm_s`` is the compilation.
 * With ``--against REV`` the package of that git revision (``git archive``) is timed the same
   way, the two alternately in each round, and ``ratio`` is its cold time over this one's.
+* ``precompile_s``: on another copy with no cache, ``python -m fracpipe.precompile`` (the
+  kernels in :data:`fracpipe.precompile.PARTS`, one process each, at the same time: what the
+  tests and the build run first); then the workload on that copy: ``after_precompile_s``, and
+  ``new_signatures_after_precompile``, the specialisations it still had to compile (0: the
+  parts cover it).  ``compile_speedup`` is (cold − warm) / ``precompile_s``: the compilation
+  in one process against the same compilation split over the parts.
 
 The last line is one JSON object.
 """
@@ -82,6 +88,22 @@ def _cold(where, rev):
     return _run(where)
 
 
+def _precompiled(where):
+    """A fresh copy: ``python -m fracpipe.precompile`` timed, then the workload; (seconds of
+    the first, seconds of the workload, .nbc files the workload added)."""
+    if (where / "fracpipe").exists():
+        shutil.rmtree(where / "fracpipe")
+    _copy(where, None)
+    env = {"PYTHONPATH": str(where), "PATH": "/usr/bin:/bin", "OPENBLAS_NUM_THREADS": "1",
+           "HOME": str(where)}
+    t0 = time.perf_counter()
+    subprocess.run([sys.executable, "-m", "fracpipe.precompile", "--force"], cwd=where, env=env, check=True)
+    t_pre = time.perf_counter() - t0
+    before = len(list((where / "fracpipe").rglob("*.nbc")))
+    t_work = _run(where)
+    return t_pre, t_work, len(list((where / "fracpipe").rglob("*.nbc"))) - before
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--against", help="a git revision to time side by side (e.g. HEAD~1)")
@@ -91,16 +113,25 @@ def main():
     cold = {name: float("inf") for name in revs}
     with tempfile.TemporaryDirectory() as tmp:
         dirs = {name: pathlib.Path(tmp) / name.replace("/", "_") for name in revs}
-        for d in dirs.values():
+        pre_dir = pathlib.Path(tmp) / "precompiled"
+        for d in (*dirs.values(), pre_dir):
             d.mkdir()
+        pre = (float("inf"), None, None)
         for _ in range(args.repeat):
             for name, rev in revs.items():
                 cold[name] = min(cold[name], _cold(dirs[name], rev))
                 print(f"{name:>12}: cold {cold[name]:.1f} s", flush=True)
+            run = _precompiled(pre_dir)
+            print(f"  precompile: {run[0]:.1f} s, then the workload {run[1]:.1f} s "
+                  f"({run[2]} new signatures)", flush=True)
+            pre = min(pre, run, key=lambda r: r[0])
         here = dirs["this"]
         warm = _run(here)
         sigs = len(list((here / "fracpipe").rglob("*.nbc")))
-    out = {"cold_s": round(cold["this"], 1), "warm_s": round(warm, 1), "signatures": sigs}
+    out = {"cold_s": round(cold["this"], 1), "warm_s": round(warm, 1), "signatures": sigs,
+           "precompile_s": round(pre[0], 1), "after_precompile_s": round(pre[1], 1),
+           "new_signatures_after_precompile": pre[2],
+           "compile_speedup": round((cold["this"] - warm) / pre[0], 2)}
     if args.against is not None:
         out["against_cold_s"] = round(cold[args.against], 1)
         out["ratio"] = round(cold[args.against] / cold["this"], 2)

@@ -4,7 +4,9 @@ On a fresh checkout the chapters that execute side by side (``parallelread``) wo
 compile the kernels by itself until numba's cache is written.  Here the cache is written
 first, the kernels split into parts that compile in separate processes at the same time
 (:func:`fracpipe.precompile.precompile`); the chapters then load it.  Where the cache is
-written already (any build after the first) this costs the check only.  A part that fails
+written already (any build after the first) this costs the check only, and a build that
+executes nothing (``execute_notebooks: off``, as the PDF test builds from the stored outputs)
+skips it.  A part that fails
 is no error: its kernels compile where they are first used, as without this extension.
 """
 import pathlib
@@ -13,6 +15,8 @@ import sys
 
 def _precompile(app):
     from sphinx.util import logging
+    if getattr(app.config, "nb_execution_mode", "off") == "off":
+        return
     root = str(pathlib.Path(app.srcdir).resolve())
     if root not in sys.path:
         sys.path.insert(0, root)            # this checkout's fracpipe, as the chapters import it

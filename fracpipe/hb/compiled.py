@@ -42,6 +42,7 @@ import cmath
 import math
 
 import numba as nb
+import numba.np.linalg as _numba_linalg
 import numpy as np
 
 __all__ = ["hb_evaluate", "hb_newton", "hb_correct", "hb_tangent", "hill_matrices", "refine", "dlogdet", "phase",
@@ -498,7 +499,13 @@ def _place(lams, h):
     y = np.empty(m)
     for i in range(m):
         y[i] = np.mod(lams[i].imag, h)
-    y = np.sort(y)
+    for i in range(1, m):                  # insertion sort: a few roots (np.sort's generic
+        v = y[i]                           # quicksort took seconds to compile)
+        j = i - 1
+        while j >= 0 and y[j] > v:
+            y[j + 1] = y[j]
+            j -= 1
+        y[j + 1] = v
     best, i_best = -1.0, 0
     for i in range(m):
         g = (y[i + 1] if i + 1 < m else y[0] + h) - y[i]
@@ -786,18 +793,48 @@ def hb_evaluate(x, Omega, F, nu, E, P, trig, fvec, I, G, C1, C3, alpha, kappa, B
 LAPACK_MIN_N = 32
 
 
+# LAPACK's dgesv as numba's own np.linalg.solve calls it (numba's external function, resolved
+# in numba's helper library when a cached kernel loads), without the generic overload around
+# it: the same factorisation on the same Fortran-ordered copy, so the same bits, and several
+# seconds less to compile on a fresh checkout (benchmarks/bench_compile.py)
+_xgesv = _numba_linalg._LAPACK().numba_xgesv(nb.types.float64)
+_KIND_D = ord("d")
+
+
+@_jit
+def _lapack_solve(A, rhs):
+    """``rhs[:] = np.linalg.solve(A, rhs)`` (as numba computes it) for a real square ``A`` and a
+    vector ``rhs``; False where numba's solve raises (a non-finite entry, an exactly singular A)."""
+    n = A.shape[0]
+    for i in range(n):
+        if not math.isfinite(rhs[i]):
+            return False
+        for j in range(n):
+            if not math.isfinite(A[i, j]):
+                return False
+    a = np.empty((n, n)).T                   # Fortran order, as numba's solve copies it
+    for i in range(n):
+        for j in range(n):
+            a[i, j] = A[i, j]
+    b = np.empty(n)
+    for i in range(n):
+        b[i] = rhs[i]
+    ipiv = np.empty(n, np.int32)
+    r = _xgesv(_KIND_D, n, 1, a.ctypes, n, ipiv.ctypes, b.ctypes, n)
+    if r != 0:
+        return False
+    for i in range(n):
+        rhs[i] = b[i]
+    return True
+
+
 @_jit
 def _dense_solve(A, rhs):
     """Solve A d = rhs in place in ``rhs`` (``A`` is overwritten), by LAPACK above
     :data:`LAPACK_MIN_N` unknowns and by the compiled LU below; False if A is exactly singular."""
     n = A.shape[0]
     if n > LAPACK_MIN_N:
-        try:
-            d = np.linalg.solve(A, rhs)
-        except Exception:  # numba's solve raises on an exactly singular matrix
-            return False
-        rhs[:] = d
-        return True
+        return _lapack_solve(A, rhs)
     piv = np.empty(n, np.int64)
     if not _lu(A, piv):
         return False

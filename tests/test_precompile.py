@@ -1,0 +1,52 @@
+"""fracpipe.precompile: numba's cache written once, its parts side by side, before the work."""
+import os
+import pathlib
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+from fracpipe import precompile as pc
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+
+
+def test_precompile_refuses_bad_input_naming_the_parameter():
+    for bad in ("hb", ["x"], 5, [None], ("hb", 1)):
+        with pytest.raises(ValueError, match="parts"):
+            pc.precompile(bad)
+    for bad in (1, None, "yes"):
+        with pytest.raises(ValueError, match="force"):
+            pc.precompile((), force=bad)
+    for bad in (0, -1.0, float("nan"), float("inf"), "60", None):
+        with pytest.raises(ValueError, match="timeout"):
+            pc.precompile((), timeout=bad)
+    for bad in ("x", None, 1, "HB"):
+        with pytest.raises(ValueError, match="part"):
+            pc.run_part(bad)
+
+
+def test_a_copy_without_its_cache_is_cold(tmp_path):
+    # the check that decides whether the parts run at all must be able to say no
+    shutil.copytree(ROOT / "fracpipe", tmp_path / "fracpipe", ignore=shutil.ignore_patterns("__pycache__"))
+    env = dict(os.environ, PYTHONPATH=str(tmp_path))
+    env.pop("NUMBA_CACHE_DIR", None)
+    out = subprocess.run([sys.executable, "-c", "import fracpipe.precompile as p, fracpipe; "
+                          "print(fracpipe.__file__, p.is_warm())"],
+                         cwd=tmp_path, env=env, capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr[-2000:]
+    where, warm = out.stdout.split()
+    assert pathlib.Path(where).resolve().parents[1] == tmp_path.resolve()
+    assert warm == "False"
+
+
+def test_after_precompile_the_kernels_are_cached():
+    # in the README's run the controller has written the cache already: then only the check;
+    # on a fresh checkout run serially this compiles the parts (about 45 s on two cores)
+    out = pc.precompile()
+    assert out["failed"] == []
+    assert pc.is_warm()
+    from fracpipe.hb import compiled
+    for name in pc.WATCHED["fracpipe.hb.compiled"]:
+        assert getattr(compiled, name)._cache._cache_file._load_index(), name
