@@ -55,6 +55,7 @@ def _hb():
 def _floquet():
     import numpy as np
     from . import Model, Params, hb, integrate
+    from .hb import compiled, stability
     from .hb.residual import HBSystem
     from .hb.solve import newton
     for params, n_modes in ((Params(alpha=0.3), 2), (Params(u=3.0, alpha=0.5), 2)):
@@ -66,6 +67,10 @@ def _floquet():
             x, rr, _ = newton(system, x0, Omega, 150.0)
             state = hb.PeriodicState(model, 150.0, Omega, 1, x, 7, rr)
             previous = hb.floquet(state, previous)
+        P = stability._hill(state, "numba")                   # the certificate's own kernels
+        z = np.array([0.1 + 0.5j])
+        compiled.phase(z, *P.args)
+        compiled.dlogdet(z, np.zeros(0, complex), *P.args)
     model = Model(Params(alpha=0.3), n_modes=2)
     Omega = float(model.omega[0])
     integrate(model, 2.0, 0.02, method="gl", F=150.0, Omega=Omega)

@@ -50,3 +50,23 @@ def test_after_precompile_the_kernels_are_cached():
     from fracpipe.hb import compiled
     for name in pc.WATCHED["fracpipe.hb.compiled"]:
         assert getattr(compiled, name)._cache._cache_file._load_index(), name
+
+
+def test_a_model_sent_to_a_worker_keeps_read_only_arrays():
+    # unpickled arrays are writable, and numba compiles a kernel again for each flag: every
+    # worker of an executor would compile its own variants, which no part covers
+    import pickle
+
+    import numpy as np
+
+    from fracpipe import Model, Params
+    for supports in ("pinned-pinned", "clamped-pinned"):
+        m = Model(Params(alpha=0.4), n_modes=3, supports=supports)
+        m._matrices                                          # a cache: not sent along
+        back = pickle.loads(pickle.dumps(m))
+        assert back == m and "_matrices" not in back.__dict__
+        for name in ("stiffness", "c1", "c3", "gyro", "force_shape", "wavenumbers"):
+            a, b = getattr(m, name), getattr(back, name)
+            assert np.array_equal(a, b) and not b.flags.writeable, name
+        assert not back.stretching.B.flags.writeable
+        assert np.array_equal(back.stretching.B, m.stretching.B)

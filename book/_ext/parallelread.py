@@ -11,10 +11,13 @@ Sphinx cuts the documents into as many contiguous runs as it has processes (alph
 one process would get the hb chapter with five others).  Here every document is its own
 task, and a free process takes the next one, so the cores stay busy until the last chapter.
 
-On a fresh checkout the first chapters compile fracpipe's numba kernels side by side, each
-its own copy until numba's cache is written.  Compiling them once before the chapters start
-was measured and is slower on two cores (392 s against 366 s for the whole build, from fresh
-clones one after the other): one core waits for the other.
+On a fresh checkout the first chapters would compile fracpipe's numba kernels side by side,
+each its own copy until numba's cache is written.  Compiling them once in one process before
+the chapters start was measured and is slower on two cores (392 s against 366 s for the whole
+build, from fresh clones one after the other): one core waits for the other.  Compiling them
+in two parts side by side first (``precompile``, this book's next extension) keeps both cores
+busy and compiles each kernel once: 239 s against 293 s for the whole build, fresh clones one
+after the other (2026-12-18).
 
 Each kernel gets one BLAS thread unless the environment already says otherwise: two kernels
 with OpenBLAS's own threads would oversubscribe two cores (the tests do the same,

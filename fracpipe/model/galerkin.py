@@ -256,6 +256,12 @@ class Model:
     force_shape: np.ndarray = field(init=False, repr=False, compare=False)
     wavenumbers: np.ndarray = field(init=False, repr=False, compare=False)
 
+    def __reduce__(self):
+        # unpickled (in an executor's worker) it is built again from what defines it: its
+        # arrays then are read-only there too (unpickled arrays would be writable, and numba
+        # compiles a kernel again for each flag), and no cache travels with it
+        return (type(self), (self.params, self.n_modes, self.supports))
+
     def __post_init__(self):
         if not isinstance(self.params, Params):
             raise ValueError(f"params must be a fracpipe.Params, got {type(self.params).__name__}")
