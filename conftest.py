@@ -60,8 +60,10 @@ def pytest_report_header(config):
     if _PRECOMPILED["warm"]:
         return "fracpipe kernels: numba's cache is written"
     failed = _PRECOMPILED["failed"]
+    from fracpipe.precompile import is_warm
     return (f"fracpipe kernels: compiled in {_PRECOMPILED['seconds']:.1f} s before the workers start"
-            + (f" (failed, left to the workers: {', '.join(failed)})" if failed else ""))
+            + (f" (failed, left to the workers: {', '.join(failed)})" if failed else "")
+            + ("" if is_warm() else "; numba's cache is still not written, so each worker compiles its own"))
 
 
 def pytest_sessionstart(session):

@@ -25,6 +25,7 @@ import os
 import pathlib
 import subprocess
 import sys
+import tempfile
 import time
 
 __all__ = ["PARTS", "WATCHED", "precompile", "run_part", "is_warm"]
@@ -127,8 +128,10 @@ def precompile(parts=PARTS, *, force=False, timeout=900.0) -> dict:
     Returns
     -------
     dict
-        ``{"warm": bool, "seconds": float, "failed": [parts whose process failed]}``; a failed
-        part is no error (its kernels compile where they are first used).
+        ``{"warm": bool, "seconds": float, "failed": [parts whose process failed or was stopped],
+        "errors": {part: the last lines it wrote}}``; ``warm`` True when the cache was written
+        already (nothing ran).  A failed part is no error: its kernels compile where they are
+        first used.
     """
     try:
         parts = tuple(parts) if not isinstance(parts, str) else None
@@ -141,27 +144,31 @@ def precompile(parts=PARTS, *, force=False, timeout=900.0) -> dict:
     if not (isinstance(timeout, (int, float)) and 0 < timeout <= 86400):
         raise ValueError(f"timeout must be a number of seconds in (0, 86400], got {timeout!r}")
     if not force and is_warm():
-        return {"warm": True, "seconds": 0.0, "failed": []}
+        return {"warm": True, "seconds": 0.0, "failed": [], "errors": {}}
     # the processes import this copy of fracpipe (its cache is the one to write), whatever the
     # environment would resolve
     here = str(pathlib.Path(__file__).resolve().parents[1])
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([here] + [p for p in os.environ.get("PYTHONPATH", "")
                                                                  .split(os.pathsep) if p and p != here]))
     t0 = time.perf_counter()
+    # each part's messages to a file of its own (a pipe left unread while the other part is
+    # waited for could fill and stall it); the last lines are kept for a part that fails
+    logs = {p: tempfile.TemporaryFile() for p in parts}
     procs = {p: subprocess.Popen([sys.executable, "-m", "fracpipe.precompile", "--part", p], env=env,
-                                 stdout=subprocess.DEVNULL, stderr=subprocess.PIPE) for p in parts}
-    failed = []
+                                 stdout=subprocess.DEVNULL, stderr=logs[p]) for p in parts}
+    failed, errors = [], {}
     for p, proc in procs.items():
         try:
-            _, err = proc.communicate(timeout=max(1.0, timeout - (time.perf_counter() - t0)))
+            proc.wait(timeout=max(1.0, timeout - (time.perf_counter() - t0)))
         except subprocess.TimeoutExpired:
             proc.kill()
-            proc.communicate()
-            failed.append(p)
-            continue
+            proc.wait()
         if proc.returncode:
             failed.append(p)
-    return {"warm": False, "seconds": time.perf_counter() - t0, "failed": failed}
+            logs[p].seek(0)
+            errors[p] = logs[p].read().decode(errors="replace").strip().splitlines()[-3:]
+        logs[p].close()
+    return {"warm": False, "seconds": time.perf_counter() - t0, "failed": failed, "errors": errors}
 
 
 def main(argv=None):

@@ -70,3 +70,12 @@ def test_a_model_sent_to_a_worker_keeps_read_only_arrays():
             assert np.array_equal(a, b) and not b.flags.writeable, name
         assert not back.stretching.B.flags.writeable
         assert np.array_equal(back.stretching.B, m.stretching.B)
+
+
+def test_a_part_stopped_by_the_timeout_is_reported_not_raised():
+    # (force: the parts run even though the cache is written; they are stopped within seconds)
+    out = pc.precompile(force=True, timeout=1.0)
+    assert out["warm"] is False
+    assert sorted(out["failed"]) == sorted(pc.PARTS)
+    assert set(out["errors"]) == set(pc.PARTS)
+    assert out["seconds"] < 30
