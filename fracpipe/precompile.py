@@ -113,6 +113,11 @@ def is_warm() -> bool:
         return False
 
 
+def _command(part):
+    """The command that compiles one part in a process of its own."""
+    return [sys.executable, "-m", "fracpipe.precompile", "--part", part]
+
+
 def precompile(parts=PARTS, *, force=False, timeout=900.0) -> dict:
     """Compile the kernels of ``parts``, each in a process of its own, all at once.
 
@@ -154,8 +159,8 @@ def precompile(parts=PARTS, *, force=False, timeout=900.0) -> dict:
     # each part's messages to a file of its own (a pipe left unread while the other part is
     # waited for could fill and stall it); the last lines are kept for a part that fails
     logs = {p: tempfile.TemporaryFile() for p in parts}
-    procs = {p: subprocess.Popen([sys.executable, "-m", "fracpipe.precompile", "--part", p], env=env,
-                                 stdout=subprocess.DEVNULL, stderr=logs[p]) for p in parts}
+    procs = {p: subprocess.Popen(_command(p), env=env, stdout=subprocess.DEVNULL, stderr=logs[p])
+             for p in parts}
     failed, errors = [], {}
     for p, proc in procs.items():
         try:

@@ -72,10 +72,18 @@ def test_a_model_sent_to_a_worker_keeps_read_only_arrays():
         assert np.array_equal(back.stretching.B, m.stretching.B)
 
 
-def test_a_part_stopped_by_the_timeout_is_reported_not_raised():
-    # (force: the parts run even though the cache is written; they are stopped within seconds)
-    out = pc.precompile(force=True, timeout=1.0)
-    assert out["warm"] is False
-    assert sorted(out["failed"]) == sorted(pc.PARTS)
-    assert set(out["errors"]) == set(pc.PARTS)
-    assert out["seconds"] < 30
+def test_a_part_that_fails_or_hangs_is_reported_not_raised(monkeypatch):
+    # the parent's side, with stand-in parts: one writes a message and exits 1, one hangs
+    # until the timeout stops it
+    scripts = {"hb": "import sys; print('line 1', file=sys.stderr); print('the end', file=sys.stderr); "
+                     "sys.exit(1)",
+               "floquet": "import time; time.sleep(60)"}
+    monkeypatch.setattr(pc, "_command", lambda part: [sys.executable, "-c", scripts[part]])
+    out = pc.precompile(force=True, timeout=3.0)
+    assert out["warm"] is False and out["seconds"] < 30
+    assert sorted(out["failed"]) == ["floquet", "hb"]
+    assert out["errors"]["hb"] == ["line 1", "the end"]
+    assert out["errors"]["floquet"] == []
+    monkeypatch.setattr(pc, "_command", lambda part: [sys.executable, "-c", "pass"])
+    assert pc.precompile(force=True) == {"warm": False, "seconds": pytest.approx(0, abs=30),
+                                         "failed": [], "errors": {}}
