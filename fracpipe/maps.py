@@ -355,8 +355,8 @@ def _mms_row(row):
 def _crossings(branch, grid, to_param=None):
     """(stable, undetermined) counts of a continued branch at each grid value: every crossing
     of the branch is solved at the grid value and takes the verdict of that state itself
-    (:func:`fracpipe.hb.continuation.states_at`); a crossing that cannot be solved or certified
-    counts as undetermined."""
+    (:func:`fracpipe.hb.grid_states`, warm-started from grid value to grid value); a crossing
+    that cannot be solved or certified counts as undetermined."""
     from .hb.continuation import grid_states
     stable = np.zeros(len(grid), int)
     undet = np.zeros(len(grid), int)

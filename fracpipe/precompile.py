@@ -6,7 +6,7 @@ their modules.  On a fresh checkout every process that starts before that cache 
 compiles them again by itself: the test workers, the notebook kernels, the chapters a build
 executes side by side.  :func:`precompile` writes the cache first, the kernels split into
 :data:`PARTS` that compile in separate processes at the same time, so that the processes that
-follow load it.  The tests (``tests/conftest.py``) and the book's build
+follow load it.  The tests (the root ``conftest.py``) and the book's build
 (``book/_ext/precompile.py``) call it; from the command line::
 
     python -m fracpipe.precompile
@@ -59,19 +59,19 @@ def _floquet():
     from .hb import compiled, stability
     from .hb.residual import HBSystem
     from .hb.solve import newton
-    for params, n_modes in ((Params(alpha=0.3), 2), (Params(u=3.0, alpha=0.5), 2)):
-        model = Model(params, n_modes=n_modes)
+    for params in (Params(alpha=0.3), Params(u=3.0, alpha=0.5)):
+        model = Model(params, n_modes=2)
         system = HBSystem(model, 1, 7, "numpy")              # the NumPy reference: no HB kernel
         previous = None
-        for Omega in float(model.omega[0]) + np.array([0.1, 0.11]):
+        for Omega in float(model.omega[0]) + np.array([0.1, 0.11]):   # a cold, then a warm start
             x0 = system.linear_solution(Omega, 150.0)
             x, rr, _ = newton(system, x0, Omega, 150.0)
             state = hb.PeriodicState(model, 150.0, Omega, 1, x, 7, rr)
             previous = hb.floquet(state, previous)
-        P = stability._hill(state, "numba")                   # the certificate's own kernels
-        z = np.array([0.1 + 0.5j])
-        compiled.phase(z, *P.args)
-        compiled.dlogdet(z, np.zeros(0, complex), *P.args)
+    P = stability._hill(state, "numba")                       # the certificate's own kernels
+    z = np.array([0.1 + 0.5j])
+    compiled.phase(z, *P.args)
+    compiled.dlogdet(z, np.zeros(0, complex), *P.args)
     model = Model(Params(alpha=0.3), n_modes=2)
     Omega = float(model.omega[0])
     integrate(model, 2.0, 0.02, method="gl", F=150.0, Omega=Omega)
