@@ -142,17 +142,19 @@ class Branches:
         return cls(x=np.asarray(x, float), a=a, stable=st, name=name, a_name=a_name)
 
     @classmethod
-    def rebuilt(cls, values, name, point, executor=None):
+    def rebuilt(cls, values, name, point, executor=None, points=None):
         """Branches of an analysis rebuilt for each value of a swept quantity.
 
         ``point(v)`` returns the (amplitudes, stable) row at one value; it must be picklable
-        (a ``functools.partial`` of a module-level function) when ``executor`` is given.  The
+        (a ``functools.partial`` of a module-level function) when ``executor`` is given.
+        ``points(vs)``, if given, returns the rows of several values at once (the same rows,
+        computed together); ``point`` then only runs where it raises, to name the value.  The
         values run on ``executor`` (see :mod:`fracpipe.parallel`); the result does not depend on it.
         """
         from .parallel import map_items
         values = checks.real_array(values, name, ndim=1)
         rows = map_items(point, [float(v) for v in values], executor=executor, progress=False,
-                         label=lambda v: f"{name}={v:.6g}")
+                         label=lambda v: f"{name}={v:.6g}", batch=points)
         return cls.stack(values, rows, name)
 
     def converted(self, xmap, a_scale, name, a_name):

@@ -34,6 +34,7 @@ import math
 import os
 import sys
 import time
+import warnings
 
 __all__ = ["map_items", "check_executor", "workers_of"]
 
@@ -73,12 +74,28 @@ def workers_of(executor) -> int:
     return os.cpu_count() or 1
 
 
-def _run_chunk(fn, items, indices):
+def _run_chunk(fn, items, indices, batch=None):
     """Run ``fn`` on each item with one BLAS thread; on failure return the index and the exception
-    instead of raising, so that the caller can name the item."""
+    instead of raising, so that the caller can name the item.
+
+    With ``batch``, ``batch(items)`` runs first; its warnings are shown only when it succeeds, and
+    when it raises the items run one by one through ``fn``, which names the one that fails."""
     from threadpoolctl import threadpool_limits
     out = []
     with threadpool_limits(limits=1, user_api="blas"):
+        if batch is not None:
+            try:
+                with warnings.catch_warnings(record=True) as caught:
+                    warnings.simplefilter("always")
+                    out = list(batch(items))
+                if len(out) != len(items):
+                    raise ValueError(f"batch returned {len(out)} results for {len(items)} items")
+                # an "error" filter raises here as it would have item by item: the items then say which
+                for w in caught:
+                    warnings.warn_explicit(w.message, w.category, w.filename, w.lineno, source=w.source)
+                return ("ok", indices, out)
+            except Exception:                                   # noqa: BLE001 - item by item below
+                out = []
         for i, item in zip(indices, items):
             try:
                 out.append(fn(item))
@@ -99,7 +116,8 @@ def _progress_bar(total, desc, progress):
                 disable=False if progress else None)
 
 
-def map_items(fn, items, *, executor=None, chunksize=None, progress=None, desc="fracpipe", label=None):
+def map_items(fn, items, *, executor=None, chunksize=None, progress=None, desc="fracpipe", label=None,
+              batch=None):
     """``[fn(item) for item in items]``, in chunks on ``executor`` (see the module text).
 
     Parameters
@@ -118,6 +136,10 @@ def map_items(fn, items, *, executor=None, chunksize=None, progress=None, desc="
         The bar's label.
     label : callable, optional
         ``label(item) -> str`` naming an item in an error note (default ``repr``).
+    batch : callable, optional
+        ``batch(chunk) -> [fn(item) for item in chunk]``, computed together (a picklable
+        function, like ``fn``).  Each chunk runs it; a chunk where it raises runs again item by
+        item, so the error is the item's own and names it, and the batch's warnings are dropped.
 
     Raises
     ------
@@ -166,11 +188,12 @@ def map_items(fn, items, *, executor=None, chunksize=None, progress=None, desc="
     try:
         if executor is None:
             for k, idx in enumerate(chunks):
-                _take(_run_chunk(fn, [items[i] for i in idx], idx))
+                _take(_run_chunk(fn, [items[i] for i in idx], idx, batch))
                 _tick(k + 1)
         else:
             try:
-                futures = [executor.submit(_run_chunk, fn, [items[i] for i in idx], idx) for idx in chunks]
+                futures = [executor.submit(_run_chunk, fn, [items[i] for i in idx], idx, batch)
+                           for idx in chunks]
             except RuntimeError as e:              # shut down meanwhile ("cannot schedule new futures")
                 raise ValueError(f"executor={type(executor).__name__} refused the work: {e}") from None
             try:

@@ -50,6 +50,10 @@ class Hard:
         The force amplitude F̄ that produces it, signed like ω_n² − Ω² (as printed in ``"paper"``).
     c : ndarray of complex, shape (B,)
         The complex force factor of the harmonic balance, Q_ΩP + C(P) = c f_0 (|c| = F̄).
+    Q : ndarray of complex, shape (B, M, M), or None
+        The operator Q_Ω of that balance (:func:`~fracpipe.mms.modal.hard_operator`) on the M
+        coordinates it keeps: every mode, or the resonant one alone (M = 1) in the conventions
+        without the coupling; None for the printed link, which solves no balance.
     """
 
     Omega: np.ndarray
@@ -57,6 +61,7 @@ class Hard:
     Lambda: np.ndarray
     F: np.ndarray
     c: np.ndarray
+    Q: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -153,7 +158,7 @@ class Convention:
         else:
             P = np.zeros((Omega.size, N), complex)
             P[:, j] = Psub[:, 0]
-        return Hard(Omega, P, np.abs(P[:, j]), amp if F is not None else sign * np.abs(c), c)
+        return Hard(Omega, P, np.abs(P[:, j]), amp if F is not None else sign * np.abs(c), c, Q)
 
 
 CONVENTIONS = {

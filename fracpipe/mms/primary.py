@@ -33,7 +33,7 @@ from ..resonances import RESONANCES
 from .analysis import ResonanceAnalysis, validated
 from .conventions import Convention
 from .modal import Reduction
-from .slowflow import DuffingFlow
+from .slowflow import DuffingFlow, steady_rows
 from .validity import check_linear, collected
 
 __all__ = ["PrimaryResonance", "primary"]
@@ -228,9 +228,10 @@ class PrimaryResonance(ResonanceAnalysis):
         name = self._param(name)
         F = self._force(F)
         sigma = checks.real(sigma, "sigma")
-        point = functools.partial(_point, (self.model, self.mode, self.convention, name, sigma, F))
+        setup = (self.model, self.mode, self.convention, name, sigma, F)
         with collected(f"{self.where} versus {name}"):
-            return Branches.rebuilt(values, name, point, executor)
+            return Branches.rebuilt(values, name, functools.partial(_point, setup), executor,
+                                    functools.partial(_points, setup))
 
 
 def _point(setup, v):
@@ -238,6 +239,18 @@ def _point(setup, v):
     model, mode, convention, name, sigma, F = setup
     b = primary(model.replace(**{name: v}), mode, convention=convention).branches(np.array([sigma]), F)
     return b.a[0], b.stable[0]
+
+
+def _points(setup, values):
+    """The rows of :func:`_point` at several values, their steady states solved together
+    (:func:`~fracpipe.mms.slowflow.steady_rows`)."""
+    model, mode, convention, name, sigma, F = setup
+    flows = []
+    for v in values:
+        pr = primary(model.replace(**{name: v}), mode, convention=convention)
+        pr._sigma(np.array([sigma]), array=True)
+        flows.append(pr._flow(pr._force(F)))
+    return steady_rows(flows, sigma)
 
 
 def primary(model: Model, mode: int = 1, *, convention=None) -> PrimaryResonance:

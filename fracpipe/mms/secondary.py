@@ -33,7 +33,8 @@ from ..curves import Branches, ResponseCurve, trace_grid
 from ..model.galerkin import Model
 from .analysis import ResonanceAnalysis, validated
 from .conventions import Convention, Hard, resolve
-from .modal import Reduction, hard_operator, secondary_terms
+from .modal import Reduction, secondary_terms
+from .slowflow import steady_rows
 from .validity import check_hard, check_linear, collected
 
 __all__ = ["SecondaryResonance", "force_from_Lambda", "Lambda_from_force", "excitation", "LAMBDA_LIMIT"]
@@ -271,21 +272,27 @@ class SecondaryResonance(ResonanceAnalysis):
                 sigma, F = checks.broadcast(sigma=sigma, F=F)
         return self._hard(sigma, Lambda=Lambda, F=F)
 
+    def _memoised(self, what, compute, sigma, Lambda, F):
+        """``compute()``, kept for a few σ (a sweep's point asks for its hard response and its
+        terms more than once); the results are read-only to their callers."""
+        sigma = np.asarray(sigma, float)
+        if sigma.size > 8 or np.size(Lambda) > 1 or np.size(F) > 1:
+            return compute()
+        key = (what, sigma.shape, sigma.tobytes(), np.shape(Lambda), np.shape(F),
+               None if Lambda is None else np.asarray(Lambda, float).tobytes(),
+               None if F is None else np.asarray(F, float).tobytes())
+        if key not in self._memo:
+            if len(self._memo) > 64:
+                self._memo.clear()
+            self._memo[key] = compute()
+        return self._memo[key]
+
     def _hard(self, sigma, *, Lambda=None, F=None) -> Hard:
         if Lambda is None and F is None:
             Lambda, F = self.Lambda, self.F
         sigma = np.asarray(sigma, float)
-        small = sigma.size <= 8 and np.size(Lambda) <= 1 and np.size(F) <= 1
-        key = (sigma.tobytes(), None if Lambda is None else np.asarray(Lambda, float).tobytes(),
-               None if F is None else np.asarray(F, float).tobytes()) if small else None
-        if key is not None and key in self._memo:
-            return self._memo[key]
-        h = self.convention.hard(self.model, self.mode, self.Omega(sigma), Lambda=Lambda, F=F)
-        if key is not None:
-            if len(self._memo) > 64:
-                self._memo.clear()
-            self._memo[key] = h
-        return h
+        return self._memoised("hard", lambda: self.convention.hard(self.model, self.mode, self.Omega(sigma),
+                                                                   Lambda=Lambda, F=F), sigma, Lambda, F)
 
     def force(self, sigma):
         """F̄ that produces this excitation at detuning σ (``F`` itself when it is held fixed)."""
@@ -300,10 +307,20 @@ class SecondaryResonance(ResonanceAnalysis):
     def _terms(self, sigma, **excitation):
         """(D, s, u) at each σ: D = d + x, and the two drives (:func:`~fracpipe.mms.modal.secondary_terms`)."""
         sigma = np.asarray(sigma, float)
-        h = self._hard(sigma.ravel(), **excitation)
-        x, s, u = secondary_terms(self.reduction, self.model.stretching, h.P)
-        shape = np.broadcast(sigma, *(np.asarray(v) for v in excitation.values() if v is not None)).shape
-        return tuple(np.reshape(v, shape) for v in (self.reduction.d + x, s, u))
+
+        def compute():
+            h = self._hard(sigma.ravel(), **excitation)
+            x, s, u = secondary_terms(self.reduction, self.model.stretching, h.P)
+            shape = np.broadcast(sigma, *(np.asarray(v) for v in excitation.values() if v is not None)).shape
+            out = tuple(np.reshape(v, shape) for v in (self.reduction.d + x, s, u))
+            for v in out:
+                v.flags.writeable = False        # kept in the memo: shared by its callers
+            return out
+
+        Lambda, F = excitation.get("Lambda"), excitation.get("F")
+        if Lambda is None and F is None:
+            Lambda, F = self.Lambda, self.F
+        return self._memoised("terms", compute, sigma, Lambda, F)
 
     def _linear(self, D):
         return D.real / 2.0 + self.reduction.kappa_shift, D.imag / 2.0
@@ -314,14 +331,13 @@ class SecondaryResonance(ResonanceAnalysis):
         h = self.hard(sigma, **excitation)
         if self.convention.printed_link:
             return np.zeros(h.P.shape[0])
-        Q = hard_operator(self.model, h.Omega)
         f0 = np.broadcast_to(0.5 * np.asarray(self.model.force_shape, complex), h.P.shape)
-        P_lin = h.c[:, None] * np.linalg.solve(Q, f0[..., None])[..., 0]
-        if not self.convention.gyroscopic:   # the own-mode balance keeps mode n only
+        if self.convention.gyroscopic:
+            P_lin = h.c[:, None] * np.linalg.solve(h.Q, f0[..., None])[..., 0]
+        else:                                # the own-mode balance keeps mode n only
             j = self.mode - 1
-            Qn = Q[:, j, j] - 0j
             P_lin = np.zeros_like(h.P)
-            P_lin[:, j] = h.c * f0[:, j] / Qn
+            P_lin[:, j] = h.c * f0[:, j] / h.Q[:, 0, 0]
         norm = np.linalg.norm(h.P, axis=1)
         with np.errstate(divide="ignore", invalid="ignore"):
             return np.where(norm > 0, np.linalg.norm(h.P - P_lin, axis=1) / norm, 0.0)
@@ -354,10 +370,10 @@ class SecondaryResonance(ResonanceAnalysis):
         warnings raised in other processes are not shown)."""
         name = self._param(name)
         sigma = checks.real(sigma, "sigma")
-        point = functools.partial(_point, (type(self), self.model, self.mode, self.convention, self.Lambda, self.F,
-                                           name, sigma))
+        setup = (type(self), self.model, self.mode, self.convention, self.Lambda, self.F, name, sigma)
         with collected(f"{self.where} versus {name}"):
-            return Branches.rebuilt(values, name, point, executor)
+            return Branches.rebuilt(values, name, functools.partial(_point, setup), executor,
+                                    functools.partial(_points, setup))
 
 
 def _point(setup, v):
@@ -368,3 +384,17 @@ def _point(setup, v):
     r._check(at)          # the validity checks at the swept point, not at σ = 0
     b = r.branches(at)
     return b.a[0], b.stable[0]
+
+
+def _points(setup, values):
+    """The rows of :func:`_point` at several values, their steady states solved together
+    (:func:`~fracpipe.mms.slowflow.steady_rows`)."""
+    cls, model, mode, convention, Lambda, F, name, sigma = setup
+    at = np.array([sigma])
+    flows = []
+    for v in values:
+        r = cls.build(model.replace(**{name: v}), mode, convention, Lambda, F, check=False)
+        r._check(at)
+        r._sigma(at, array=True)
+        flows.append(r.flow)
+    return steady_rows(flows, sigma)

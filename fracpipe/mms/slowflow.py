@@ -43,7 +43,7 @@ from ..curves import Branches, ResponseCurve
 from .validity import check_amplitudes, check_linear
 
 __all__ = ["PhaseFlow", "DuffingFlow", "SubharmonicFlow", "duffing_states", "subharmonic_states",
-           "subharmonic_bound", "settle"]
+           "subharmonic_bound", "settle", "steady_rows"]
 
 
 def _polish(c, x, steps=4, kernel="numba"):
@@ -95,11 +95,22 @@ def duffing_states(p0, k, mu, f, tol=1e-9):
     variable and kept only if its scaled residual |(p0 − P)(P² + μ²) − kf²| / ((|p0| + |P|)(P² + μ²)
     + kf²) is at most ``tol``; coinciding candidates are one state.
 
+    ``k`` is a scalar, or one nonzero value per row (the rows of several flows solved together,
+    :func:`steady_rows`; each row is then what it is alone).
+
     Returns (a, stable), each of shape (M, 3) (one column when k = 0), NaN-padded, ascending.
     """
     p0, mu, f = np.broadcast_arrays(*(np.atleast_1d(np.asarray(v, float)) for v in (p0, mu, f)))
     M = p0.size
-    if k == 0.0:
+    if np.ndim(k):
+        k = np.broadcast_to(np.asarray(k, float), p0.shape)
+        if np.any(k == 0.0):
+            raise ValueError("duffing_states: a k given per row must be nonzero (a row with k = 0 has "
+                             "one state: solve it with the scalar k = 0)")
+        kc = k[:, None]
+    else:
+        kc = k
+    if np.ndim(k) == 0 and k == 0.0:
         with np.errstate(divide="ignore", invalid="ignore"):
             x = (f**2 / (p0**2 + mu**2))[:, None]
         P = p0[:, None] + 0 * x
@@ -108,10 +119,10 @@ def duffing_states(p0, k, mu, f, tol=1e-9):
     one = np.ones_like(p0)
     # in x: k² x³ − 2k p0 x² + (p0² + μ²) x − f² = 0
     xs = _cubic_roots(np.stack([one * v for v in _x_cubic(p0, k, mu, f)], axis=1))
-    Px = p0[:, None] - k * xs
+    Px = p0[:, None] - kc * xs
     # in P: P³ − p0 P² + μ² P + (k f² − p0 μ²) = 0
     Ps = _cubic_roots(np.stack([one, -p0, mu**2, kf2 - p0 * mu**2], axis=1))
-    xP = (p0[:, None] - Ps) / k
+    xP = (p0[:, None] - Ps) / kc
     X = np.concatenate([xs, xP], axis=1)
     P = np.concatenate([Px, Ps], axis=1)
     m2 = mu[:, None] ** 2
@@ -119,7 +130,7 @@ def duffing_states(p0, k, mu, f, tol=1e-9):
     # forms represents one kind of root accurately; its copy from the other form does not pass)
     res_P = np.abs((p0[:, None] - P) * (P**2 + m2) - kf2[:, None]) / \
         ((np.abs(p0[:, None]) + np.abs(P)) * (P**2 + m2) + kf2[:, None] + 1e-300)
-    c = _x_cubic(p0[:, None], k, mu[:, None], f[:, None])
+    c = _x_cubic(p0[:, None], kc, mu[:, None], f[:, None])
     terms = (c[0] * X**3, c[1] * X**2, c[2] * X, c[3] + 0 * X)
     res_x = np.abs(sum(terms)) / (sum(np.abs(t) for t in terms) + 1e-300)
     good = np.isfinite(X) & (X >= -1e-12 * (1 + np.abs(X))) & (res_P <= tol) & (res_x <= tol)
@@ -138,7 +149,7 @@ def duffing_states(p0, k, mu, f, tol=1e-9):
     P = np.take_along_axis(P, order, axis=1)[:, :3]
     zero = f == 0
     X[zero], P[zero] = np.array([0.0, np.nan, np.nan]), p0[zero, None] + np.array([0.0, np.nan, np.nan])
-    stable = np.isfinite(X) & (mu[:, None] ** 2 + P**2 - 2.0 * k * X * P > 0)
+    stable = np.isfinite(X) & (mu[:, None] ** 2 + P**2 - 2.0 * kc * X * P > 0)
     return np.sqrt(X), stable
 
 
@@ -304,9 +315,15 @@ class PhaseFlow:
     kappa_shift: float = 0.0
 
     # ------------------------------------------------------------------ what a flow defines
+    @staticmethod
+    def _steady(omega, k, sigma, kappa, mu, drive):
+        """(a, stable) of every steady state at each σ with the coefficients given; ω and k
+        scalars, or one per σ (:func:`steady_rows`)."""
+        raise NotImplementedError
+
     def _solve(self, sigma, kappa, mu, drive):
         """(a, stable) of every steady state at each σ with the coefficients given."""
-        raise NotImplementedError
+        return self._steady(self.omega, self.k, sigma, kappa, mu, drive)
 
     #: σ = (rate/ω)(κ + ka² + turn·μc) along the curve (module text)
     _rate = 1.0
@@ -445,8 +462,9 @@ class DuffingFlow(PhaseFlow):
     """The forced Duffing slow flow (module text); the drive is f, and γ ∈ (0, π) along the curve
     (c = cot γ: a = f/(μ√(1 + c²)), σ = (κ + ka² + μc)/ω)."""
 
-    def _solve(self, sigma, kappa, mu, f):
-        return duffing_states(self.omega * sigma - kappa, self.k, mu, f)
+    @staticmethod
+    def _steady(omega, k, sigma, kappa, mu, f):
+        return duffing_states(omega * sigma - kappa, k, mu, f)
 
     def _a_of(self, c, kappa, mu, f):
         return f / (mu * np.hypot(1.0, c))
@@ -581,8 +599,9 @@ class SubharmonicFlow(PhaseFlow):
 
     where: str = "subharmonic resonance"
 
-    def _solve(self, sigma, kappa, mu, g):
-        return subharmonic_states(sigma, self.omega, self.k, kappa, mu, g)
+    @staticmethod
+    def _steady(omega, k, sigma, kappa, mu, g):
+        return subharmonic_states(sigma, omega, k, kappa, mu, g)
 
     _rate = 3.0
     _turn = -1.0
@@ -700,3 +719,46 @@ class SubharmonicFlow(PhaseFlow):
     def existence_sigma(self):
         """(σ_min, σ_max) of the nontrivial response; σ_max = inf (the curve is hardening)."""
         return (self.existence_point()[0], float("inf"))
+
+
+def steady_rows(flows, sigma):
+    """The rows ``flow.branches([sigma])`` gives, (a[0], stable[0]) for each flow, with the steady
+    states of all the flows solved together.
+
+    The flows are of one kind (a sweep rebuilds one analysis at each value of a parameter).
+    Each is checked as :meth:`PhaseFlow.branches` checks it, and each row is what the flow gives
+    alone, number for number (tested); only the solve is shared, one array operation for all
+    the rows instead of one per flow (what dominates a sweep's cost per value).
+
+    Raises
+    ------
+    ValueError
+        As :meth:`PhaseFlow.branches`, at the first flow that refuses (an overdamped mode).
+    """
+    flows = list(flows)
+    if not flows:
+        return []
+    kinds = {type(f) for f in flows}
+    if len(kinds) > 1:
+        raise ValueError(f"steady_rows: the flows must be of one kind, got {sorted(k.__name__ for k in kinds)}")
+    at = np.array([checks.real(sigma, "sigma")], float)
+    coeffs = []
+    for f in flows:
+        kappa, mu, drive = (np.broadcast_to(np.asarray(v, float), at.shape) for v in f.coefficients(at))
+        check_linear(f.omega, np.asarray(kappa) - f.kappa_shift, mu, f.where)
+        coeffs.append((kappa[0], mu[0], drive[0]))
+    rows = [None] * len(flows)
+    together = [i for i, f in enumerate(flows) if f.k != 0]
+    for i in [i for i, f in enumerate(flows) if f.k == 0]:       # one state: a row of its own width
+        a, st = flows[i]._solve(at, *(np.array([v]) for v in coeffs[i]))
+        rows[i] = (a[0], st[0])
+    if together:
+        omega = np.array([flows[i].omega for i in together], float)
+        k = np.array([flows[i].k for i in together], float)
+        kappa, mu, drive = (np.array([coeffs[i][j] for i in together], float) for j in range(3))
+        a, st = flows[together[0]]._steady(omega, k, np.full(len(together), at[0]), kappa, mu, drive)
+        for r, i in enumerate(together):
+            rows[i] = (a[r], st[r])
+    for f, (a, _) in zip(flows, rows):
+        check_amplitudes(f.k, f.omega, a[None, :], f.where)
+    return rows

@@ -1,0 +1,130 @@
+"""The multiple-scales sweeps over a model parameter: the values of a chunk solved together.
+
+Run:  python benchmarks/bench_sweeps.py [--against REV] [--repeat N]
+
+``response_vs`` rebuilds the analysis at each value of a parameter (Figs. 6, 7, 14, 15, 22 and
+23 sweep β over 181 or 931 values, for every mode and convention drawn).  The steady states of
+a chunk's values are solved together (:func:`fracpipe.mms.slowflow.steady_rows`), and each
+value asks for its hard response and its terms once.
+
+* ``points``: the values of the workload below (the six figures' sweeps, two conventions);
+* ``batched_s``: the workload through ``response_vs``;
+* ``per_value_s``: the same rows value by value (the module's ``_point``, what ``response_vs``
+  ran before), timed alternately with it in this process; ``batch_speedup`` is their ratio,
+  and the rows are checked equal bit for bit;
+* with ``--against REV``, the figures themselves (``paper_figure``, data and drawing, the
+  cache cleared) in a fresh interpreter on this checkout and on the package of that git
+  revision (``git archive``), alternately: ``figures_s``, ``against_figures_s`` and ``ratio``.
+
+The last line is one JSON object.
+"""
+import argparse
+import importlib
+import json
+import os
+import pathlib
+import subprocess
+import sys
+import tempfile
+import warnings
+
+import numpy as np
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+from timing import alternately  # noqa: E402
+
+FIGURES = (6, 7, 14, 15, 22, 23)
+FIGURE_RUN = r'''
+import sys, time, warnings
+import matplotlib
+matplotlib.use("Agg")
+from fracpipe.figures import paper_figure
+from fracpipe.figures.paper import _cached
+t = time.perf_counter()
+for n in {figures}:
+    paper_figure(n, convention=("paper", "gyroscopic"))
+_cached.cache_clear()
+print(time.perf_counter() - t)
+'''
+
+
+def _sweeps():
+    """(module, setup, values) of the figures' sweeps: what their ``response_vs`` calls run."""
+    from fracpipe import Model, primary, subharmonic, superharmonic
+    from fracpipe.figures.paper import FIGURES as SPECS
+    prim = importlib.import_module("fracpipe.mms.primary")
+    sec = importlib.import_module("fracpipe.mms.secondary")
+    beta_p, beta_s = np.linspace(0.05, 0.95, 181), np.linspace(0.02, 0.95, 931)
+    out = []
+    for conv in ("paper", "gyroscopic"):
+        p = SPECS[6].base
+        for n in (1, 2):                                       # Fig. 7's two modes
+            r = primary(Model(p), n, convention=conv)
+            out.append((prim, (r.model, r.mode, r.convention, "beta", 0.1, 10.0), beta_p))
+        p = SPECS[15].base
+        for n, L in ((1, 2 ** 0.5), (2, 1.0)):                 # Fig. 15's two modes
+            r = superharmonic(Model(p), n, Lambda=L, convention=conv)
+            out.append((sec, (type(r), r.model, r.mode, r.convention, r.Lambda, r.F, "beta", 0.3), beta_s))
+        p = SPECS[22].base
+        r = subharmonic(Model(p), 1, Lambda=1.0, convention=conv)
+        out.append((sec, (type(r), r.model, r.mode, r.convention, r.Lambda, r.F, "beta", 2.0), beta_p))
+    return out
+
+
+def _figures(path, repeat):
+    code = FIGURE_RUN.format(figures=FIGURES)
+    env = {**os.environ, "PYTHONPATH": str(path), "OPENBLAS_NUM_THREADS": "1"}
+
+    def run(_):
+        r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True,
+                           cwd=tempfile.gettempdir())
+        return float(r.stdout.split()[-1])
+    run(None)                                                   # numba's cache for this copy
+    return run
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--against", help="a git revision whose figures to time side by side (e.g. HEAD~1)")
+    ap.add_argument("--repeat", type=int, default=3)
+    args = ap.parse_args()
+    sweeps = _sweeps()
+    points = sum(len(v) for _, _, v in sweeps)
+
+    def batched():
+        return [m._points(setup, [float(x) for x in v]) for m, setup, v in sweeps]
+
+    def per_value():
+        return [[m._point(setup, float(x)) for x in v] for m, setup, v in sweeps]
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for rows, ref in zip(batched(), per_value()):
+            for (a, st), (a0, st0) in zip(rows, ref):
+                assert np.array_equal(a, a0, equal_nan=True) and np.array_equal(st, st0)
+        t = alternately(lambda which: (batched if which == "b" else per_value)(), ("b", "v"), args.repeat)
+    out = {"points": points, "batched_s": round(t["b"], 3), "per_value_s": round(t["v"], 3),
+           "batched_ms_per_point": round(1e3 * t["b"] / points, 3),
+           "per_value_ms_per_point": round(1e3 * t["v"] / points, 3),
+           "batch_speedup": round(t["v"] / t["b"], 2)}
+    if args.against:
+        with tempfile.TemporaryDirectory() as tmp:
+            archive = subprocess.run(["git", "-C", str(ROOT), "archive", args.against, "fracpipe"], check=True,
+                                     capture_output=True).stdout
+            subprocess.run(["tar", "-x", "-C", tmp], input=archive, check=True)
+            runs = {"this": _figures(ROOT, args.repeat), "against": _figures(tmp, args.repeat)}
+            times = {k: float("inf") for k in runs}
+            for _ in range(args.repeat):
+                for k, fn in runs.items():
+                    times[k] = min(times[k], fn(None))
+        out.update(figures=list(FIGURES), figures_s=round(times["this"], 2),
+                   against=args.against, against_figures_s=round(times["against"], 2),
+                   ratio=round(times["against"] / times["this"], 2))
+    print(json.dumps(out))
+
+
+if __name__ == "__main__":
+    main()
