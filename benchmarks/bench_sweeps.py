@@ -60,7 +60,7 @@ def _sweeps():
     beta_p, beta_s = np.linspace(0.05, 0.95, 181), np.linspace(0.02, 0.95, 931)
     out = []
     for conv in ("paper", "gyroscopic"):
-        p = SPECS[6].base
+        p = SPECS[7].base
         for n in (1, 2):                                       # Fig. 7's two modes
             r = primary(Model(p), n, convention=conv)
             out.append((prim, (r.model, r.mode, r.convention, "beta", 0.1, 10.0), beta_p))
