@@ -105,6 +105,10 @@ def test_steady_rows_with_a_flow_without_cubic():
     assert [len(r[0]) for r in rows] == [3, 1, 3]
     with pytest.raises(ValueError, match="one kind"):
         steady_rows([flows[0], object()], 0.4)
+    with pytest.raises(ValueError, match="PhaseFlow"):
+        steady_rows([object()], 0.4)
+    with pytest.raises(ValueError, match="sigma"):
+        steady_rows(flows, float("nan"))
 
 
 def _square(x):

@@ -739,8 +739,9 @@ def steady_rows(flows, sigma):
     if not flows:
         return []
     kinds = {type(f) for f in flows}
-    if len(kinds) > 1:
-        raise ValueError(f"steady_rows: the flows must be of one kind, got {sorted(k.__name__ for k in kinds)}")
+    if len(kinds) > 1 or not issubclass(next(iter(kinds)), PhaseFlow):
+        raise ValueError(f"steady_rows: the flows must be slow flows (PhaseFlow) of one kind, got "
+                         f"{sorted(k.__name__ for k in kinds)}")
     at = np.array([checks.real(sigma, "sigma")], float)
     coeffs = []
     for f in flows:
