@@ -229,25 +229,43 @@ def local_conclusions(params, convention=None, n_modes=2) -> dict:
     def M(q, xi0=None):
         return Model(q if xi0 is None else q.replace(xi0=xi0), n_modes=n_modes)
 
+    def once(f):
+        """f computed once per argument in this call (the tests below share their points:
+        a central difference's centre, a peak's σ and a)."""
+        seen = {}
+
+        def g(*args):
+            if args not in seen:
+                seen[args] = f(*args)
+            return seen[args]
+        return g
+
+    @once
     def peak_p(q, mode=1, xi0=None):
         return primary(M(q, xi0), mode, convention=conv).peak(10.0)
 
+    @once
     def a_beta_p(q):
         return float(np.nanmin(primary(M(q), 1, convention=conv).branches(np.array([0.1]), 10.0).a[0]))
 
+    @once
     def peak_s(q, mode=1, L=1.0, xi0=None):
         return superharmonic(M(q, xi0), mode, Lambda=L, convention=conv).peak()
 
+    @once
     def a_beta_s(q):
         return float(np.nanmax(superharmonic(M(q), 1, Lambda=1.0, convention=conv).branches(np.array([0.3])).a[0]))
 
+    @once
     def smin(q):
         return subharmonic(M(q), 1, Lambda=1.0, convention=conv).existence_sigma()[0]
 
+    @once
     def lam_extent(q):
         iv = subharmonic(M(q.replace(eta_bar=q.eta_bar)), 1, Lambda=1.0, convention=conv).existence_Lambda(4.0, 5.0)
         return sum(max(0.0, min(hi, 5.0) - max(lo, 0.0)) for lo, hi in iv)
 
+    @once
     def sub_amps(q):
         a = subharmonic(M(q), 1, Lambda=1.0, convention=conv).amplitudes(4.0)
         return (a[1], a[2]) if a.size == 3 else (np.nan, np.nan)
