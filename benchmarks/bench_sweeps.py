@@ -14,7 +14,10 @@ value asks for its hard response and its terms once.
   and the rows are checked equal bit for bit;
 * with ``--against REV``, the figures themselves (``paper_figure``, data and drawing, the
   cache cleared) in a fresh interpreter on this checkout and on the package of that git
-  revision (``git archive``), alternately: ``figures_s``, ``against_figures_s`` and ``ratio``.
+  revision (``git archive``), alternately: ``figures_s``, ``against_figures_s`` and ``ratio``;
+  and the same for :func:`fracpipe.figures.conclusions.local_conclusions` at 16 Sobol points
+  of the beyond chapter's box (``conclusions_s_per_point``, ``against_conclusions_s_per_point``,
+  ``conclusions_ratio``), whose verdicts are checked equal.
 
 The last line is one JSON object.
 """
@@ -51,6 +54,25 @@ print(time.perf_counter() - t)
 '''
 
 
+CONCLUSIONS_RUN = r'''
+import json, time
+import numpy as np
+from scipy.stats import qmc
+from fracpipe import Params, critical_velocity
+from fracpipe.figures.conclusions import local_conclusions
+base = Params(eps=0.005, gamma=1.0, chi=1.0, eta_bar=1.0, beta=0.7, u=2.0, alpha=0.3, xi0=0.5)
+u = critical_velocity(1, 1.0)
+box = dict(alpha=(0.2, 1.0), u=(0.5 * u, 0.9 * u), beta=(0.1, 0.9), eta_bar=(0.5, 2.0))
+lo, hi = (np.array([v[i] for v in box.values()]) for i in (0, 1))
+rows = lo + qmc.Sobol(d=4, scramble=True, seed=7).random(16) * (hi - lo)
+points = [base.replace(**dict(zip(box, map(float, r)))) for r in rows]
+local_conclusions(base)
+t = time.perf_counter()
+verdicts = [list(local_conclusions(p).values()) for p in points]
+print(json.dumps([(time.perf_counter() - t) / len(points), verdicts]))
+'''
+
+
 def _sweeps():
     """(module, setup, values) of the figures' sweeps: what their ``response_vs`` calls run."""
     from fracpipe import Model, primary, subharmonic, superharmonic
@@ -74,15 +96,16 @@ def _sweeps():
     return out
 
 
-def _figures(path, repeat):
-    code = FIGURE_RUN.format(figures=FIGURES)
+def _runner(path, code):
+    """A function running ``code`` in a fresh interpreter on the package at ``path``, returning
+    its last line of output; run once first (numba's cache for that copy)."""
     env = {**os.environ, "PYTHONPATH": str(path), "OPENBLAS_NUM_THREADS": "1"}
 
-    def run(_):
+    def run():
         r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True,
                            cwd=tempfile.gettempdir())
-        return float(r.stdout.split()[-1])
-    run(None)                                                   # numba's cache for this copy
+        return r.stdout.strip().splitlines()[-1]
+    run()
     return run
 
 
@@ -115,14 +138,24 @@ def main():
             archive = subprocess.run(["git", "-C", str(ROOT), "archive", args.against, "fracpipe"], check=True,
                                      capture_output=True).stdout
             subprocess.run(["tar", "-x", "-C", tmp], input=archive, check=True)
-            runs = {"this": _figures(ROOT, args.repeat), "against": _figures(tmp, args.repeat)}
+            code = FIGURE_RUN.format(figures=FIGURES)
+            runs = {"this": _runner(ROOT, code), "against": _runner(tmp, code)}
+            conc = {"this": _runner(ROOT, CONCLUSIONS_RUN), "against": _runner(tmp, CONCLUSIONS_RUN)}
             times = {k: float("inf") for k in runs}
+            per_point = {k: float("inf") for k in conc}
+            verdicts = {}
             for _ in range(args.repeat):
-                for k, fn in runs.items():
-                    times[k] = min(times[k], fn(None))
+                for k in runs:
+                    times[k] = min(times[k], float(runs[k]()))
+                    t, verdicts[k] = json.loads(conc[k]())
+                    per_point[k] = min(per_point[k], t)
+        assert verdicts["this"] == verdicts["against"], "local_conclusions: the verdicts differ"
         out.update(figures=list(FIGURES), figures_s=round(times["this"], 2),
                    against=args.against, against_figures_s=round(times["against"], 2),
-                   ratio=round(times["against"] / times["this"], 2))
+                   ratio=round(times["against"] / times["this"], 2),
+                   conclusions_s_per_point=round(per_point["this"], 3),
+                   against_conclusions_s_per_point=round(per_point["against"], 3),
+                   conclusions_ratio=round(per_point["against"] / per_point["this"], 2))
     print(json.dumps(out))
 
 
