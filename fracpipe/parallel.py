@@ -22,6 +22,10 @@ Each chunk runs with one BLAS thread (``threadpoolctl``): the work is many small
 where OpenBLAS's threads only add overhead (an HB map: 7.8 s with one thread, 9.9 s with
 two, serially), and the workers of a pool then do not compete for the cores.
 
+A sweep whose items are cheaper computed together (the multiple-scales ``response_vs``, whose
+values' steady states are solved in one array call) also gives ``batch=``, a function of a
+whole chunk that returns the same results; a chunk where it raises runs again item by item.
+
 A failing item does not disappear in a worker: the original exception is raised again here,
 with a note naming the item (the grid point) that failed.  Long runs show a ``tqdm``
 progress bar (in a terminal and in notebooks) counting finished chunks; ``progress=False``
