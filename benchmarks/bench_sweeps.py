@@ -9,9 +9,9 @@ value asks for its hard response and its terms once.
 
 * ``points``: the values of the workload below (the six figures' sweeps, two conventions);
 * ``batched_s``: the workload through ``response_vs``;
-* ``per_value_s``: the same rows value by value (the module's ``_point``, what ``response_vs``
-  ran before), timed alternately with it in this process; ``batch_speedup`` is their ratio,
-  and the rows are checked equal bit for bit;
+* ``per_value_s``: the same rows one value at a time (the module's ``_point``, what a chunk
+  runs when its batch fails), timed alternately with it in this process; ``batch_speedup`` is
+  their ratio, and the rows are checked equal bit for bit;
 * with ``--against REV``, the figures themselves (``paper_figure``, data and drawing, the
   cache cleared) in a fresh interpreter on this checkout and on the package of that git
   revision (``git archive``), alternately: ``figures_s``, ``against_figures_s`` and ``ratio``;

@@ -46,11 +46,24 @@ def _setups():
         yield (primary_module, (p.model, p.mode, p.convention, "beta", 0.1, 10.0))
 
 
+def _alone(module, setup, v):
+    """The row of one value by the analysis's own public path (what a sweep ran before)."""
+    if module is primary_module:
+        model, mode, convention, name, sigma, F = setup
+        b = primary(model.replace(**{name: v}), mode, convention=convention).branches(np.array([sigma]), F)
+    else:
+        cls, model, mode, convention, Lambda, F, name, sigma = setup
+        r = cls.build(model.replace(**{name: v}), mode, convention, Lambda, F, check=False)
+        r._check(np.array([sigma]))
+        b = r.branches(np.array([sigma]))
+    return b.a[0], b.stable[0]
+
+
 @pytest.mark.parametrize("module, setup", list(_setups()))
 def test_rows_solved_together_are_the_rows_alone(module, setup):
     values = [float(v) for v in (BETA if "beta" in setup else np.linspace(0.1, 0.9, 17))]
     rows, warned = _recorded(module._points, setup, values)
-    ref, warned0 = _recorded(lambda: [module._point(setup, v) for v in values])
+    ref, warned0 = _recorded(lambda: [_alone(module, setup, v) for v in values])
     _same_rows(rows, ref)
     assert warned == warned0                     # the same warnings, as many (a sweep counts them)
 

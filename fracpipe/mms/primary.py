@@ -234,16 +234,10 @@ class PrimaryResonance(ResonanceAnalysis):
                                     functools.partial(_points, setup))
 
 
-def _point(setup, v):
-    """One row of :meth:`PrimaryResonance.response_vs` (module level, so that it pickles)."""
-    model, mode, convention, name, sigma, F = setup
-    b = primary(model.replace(**{name: v}), mode, convention=convention).branches(np.array([sigma]), F)
-    return b.a[0], b.stable[0]
-
-
 def _points(setup, values):
-    """The rows of :func:`_point` at several values, their steady states solved together
-    (:func:`~fracpipe.mms.slowflow.steady_rows`)."""
+    """The rows of :meth:`PrimaryResonance.response_vs` at several values (module level, so that
+    it pickles): each value's analysis, and their steady states solved together
+    (:func:`~fracpipe.mms.slowflow.steady_rows`), the rows ``branches([sigma], F)`` gives."""
     model, mode, convention, name, sigma, F = setup
     flows = []
     for v in values:
@@ -251,6 +245,12 @@ def _points(setup, values):
         pr._sigma(np.array([sigma]), array=True)
         flows.append(pr._flow(pr._force(F)))
     return steady_rows(flows, sigma)
+
+
+def _point(setup, v):
+    """One row: the one-value case of :func:`_points` (what a chunk runs when its batch fails,
+    so that the failing value is named)."""
+    return _points(setup, [v])[0]
 
 
 def primary(model: Model, mode: int = 1, *, convention=None) -> PrimaryResonance:

@@ -376,25 +376,22 @@ class SecondaryResonance(ResonanceAnalysis):
                                     functools.partial(_points, setup))
 
 
-def _point(setup, v):
-    """One row of :meth:`SecondaryResonance.response_vs` (module level, so that it pickles)."""
-    cls, model, mode, convention, Lambda, F, name, sigma = setup
-    r = cls.build(model.replace(**{name: v}), mode, convention, Lambda, F, check=False)
-    at = np.array([sigma])
-    r._check(at)          # the validity checks at the swept point, not at σ = 0
-    b = r.branches(at)
-    return b.a[0], b.stable[0]
-
-
 def _points(setup, values):
-    """The rows of :func:`_point` at several values, their steady states solved together
-    (:func:`~fracpipe.mms.slowflow.steady_rows`)."""
+    """The rows of :meth:`SecondaryResonance.response_vs` at several values (module level, so
+    that it pickles): each value's analysis and checks, and their steady states solved together
+    (:func:`~fracpipe.mms.slowflow.steady_rows`), the rows ``branches([sigma])`` gives."""
     cls, model, mode, convention, Lambda, F, name, sigma = setup
     at = np.array([sigma])
     flows = []
     for v in values:
         r = cls.build(model.replace(**{name: v}), mode, convention, Lambda, F, check=False)
-        r._check(at)
+        r._check(at)          # the validity checks at the swept point, not at σ = 0
         r._sigma(at, array=True)
         flows.append(r.flow)
     return steady_rows(flows, sigma)
+
+
+def _point(setup, v):
+    """One row: the one-value case of :func:`_points` (what a chunk runs when its batch fails,
+    so that the failing value is named)."""
+    return _points(setup, [v])[0]

@@ -368,16 +368,25 @@ class PhaseFlow:
         """The coefficients (κ, μ, drive) at one σ, as floats."""
         return tuple(float(np.asarray(v).ravel()[0]) for v in self.coefficients(np.array([sigma], float)))
 
-    def _checked(self, sigma, kappa, mu, drive):
+    def _check_linear(self, kappa, mu):
         check_linear(self.omega, np.asarray(kappa) - self.kappa_shift, mu, self.where)
-        a, stable = self._solve(sigma, kappa, mu, drive)
+
+    def _check_amplitudes(self, a):
         check_amplitudes(self.k, self.omega, a, self.where)
+
+    def _checked(self, sigma, kappa, mu, drive):
+        self._check_linear(kappa, mu)
+        a, stable = self._solve(sigma, kappa, mu, drive)
+        self._check_amplitudes(a)
         return a, stable
+
+    def _coefficients_on(self, sigma):
+        """(κ, μ, drive) at each σ of an array, each of σ's shape."""
+        return tuple(np.broadcast_to(np.asarray(v, float), sigma.shape) for v in self.coefficients(sigma))
 
     def _states(self, sigma):
         sigma = np.atleast_1d(np.asarray(sigma, float))
-        coeffs = (np.broadcast_to(np.asarray(v, float), sigma.shape) for v in self.coefficients(sigma))
-        return self._checked(sigma, *coeffs)
+        return self._checked(sigma, *self._coefficients_on(sigma))
 
     def amplitudes(self, sigma):
         """All real non-negative steady amplitudes at one σ, ascending."""
@@ -453,7 +462,7 @@ class PhaseFlow:
         inside = np.isfinite(s) & (s >= s0 - 1e-12) & (s <= s1 + 1e-12)
         s, a, cc = s[inside], a[inside], cc[inside]
         stable = self._stable_on(cc, s) & ~np.isin(cc, fold_c)      # a fold is not stable
-        check_amplitudes(self.k, self.omega, a, self.where)
+        self._check_amplitudes(a)
         return ResponseCurve(x=s, a=a, stable=stable, folds_x=fx, folds_a=fa, name="sigma")
 
 
@@ -543,7 +552,7 @@ class DuffingFlow(PhaseFlow):
     def peak(self):
         """(σ, a) of the peak: γ = π/2 (c = 0), a = f/μ on the backbone."""
         s, a = self.point(np.array([0.0]))
-        check_amplitudes(self.k, self.omega, a, self.where)
+        self._check_amplitudes(a)
         return float(s[0]), float(a[0])
 
     def backbone(self, a):
@@ -744,9 +753,9 @@ def steady_rows(flows, sigma):
                          f"{sorted(k.__name__ for k in kinds)}")
     at = np.array([checks.real(sigma, "sigma")], float)
     coeffs = []
-    for f in flows:
-        kappa, mu, drive = (np.broadcast_to(np.asarray(v, float), at.shape) for v in f.coefficients(at))
-        check_linear(f.omega, np.asarray(kappa) - f.kappa_shift, mu, f.where)
+    for f in flows:                                  # as PhaseFlow._checked, flow by flow
+        kappa, mu, drive = f._coefficients_on(at)
+        f._check_linear(kappa, mu)
         coeffs.append((kappa[0], mu[0], drive[0]))
     rows = [None] * len(flows)
     together = [i for i, f in enumerate(flows) if f.k != 0]
@@ -761,5 +770,5 @@ def steady_rows(flows, sigma):
         for r, i in enumerate(together):
             rows[i] = (a[r], st[r])
     for f, (a, _) in zip(flows, rows):
-        check_amplitudes(f.k, f.omega, a[None, :], f.where)
+        f._check_amplitudes(a[None, :])
     return rows
