@@ -305,6 +305,38 @@ def test_a_warm_start_carries_over_another_truncation(monkeypatch):
     assert hb.floquet(sts[0], one.floquet).stable == hb.floquet(sts[0]).stable is not None
 
 
+def test_a_warm_start_finds_the_partner_of_two_roots_that_met(monkeypatch):
+    # along the hb chapter's primary curve (F = 150) a complex pair of exponents turns into a
+    # real pair between two consecutive states: both carried roots converge onto one root of
+    # the new pair.  Its partner, from the reflection about their mean, completes the roots
+    # without the global search (made to fail here); verdict and exponents are the cold ones
+    c = primary(Model(Params(alpha=0.3), n_modes=2)).frequency_response(150.0, (-0.4, 0.25), method="hb")
+    sts = c.source.states
+    pairs = []
+    for a, b in zip(sts[:-1], sts[1:]):
+        P = stability._hill(b)
+        guess, _ = stability._merged(P, stability._carried(a.floquet, P), 30, 1e-6)
+        if guess.size:
+            pairs.append((a, b))
+    assert len(pairs) >= 2
+    cold = [hb.floquet(b) for _, b in pairs]
+
+    def no_search(*args, **kwargs):
+        raise AssertionError("the global search ran")
+    monkeypatch.setattr(stability, "_search", no_search)
+    for (a, b), ref in zip(pairs, cold):
+        warm = hb.floquet(b, a.floquet)
+        assert (warm.stable, warm.unstable) == (ref.stable, ref.unstable) and warm.stable is not None
+        assert warm.exponents.size == ref.exponents.size == 4
+        # (two real roots 7e-3 apart are ill-conditioned: σ_min(T) ≈ 1e-13 at either
+        # answer still leaves them up to 1e-9 apart)
+        assert max(np.min(np.abs(ref.exponents - e)) for e in warm.exponents) < 1e-8
+    # without the partner the carried roots fall one short: the global search is what is left
+    monkeypatch.setattr(stability, "_merged", lambda *a: (np.zeros(0, complex), np.zeros((18, 0))))
+    with pytest.raises(AssertionError, match="global search"):
+        hb.floquet(pairs[0][1], pairs[0][0].floquet)
+
+
 def test_the_banded_lu_and_its_derivative():
     # compiled._lu keeps to the band (an exact zero outside it stays one) and its factors solve
     # as LAPACK's do; compiled._lu_dlog, the LU differentiated along, gives tr(A^-1 A') on

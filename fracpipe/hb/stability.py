@@ -24,7 +24,10 @@ How the exponents are found (every step is checked, nothing is taken on trust)
    \|m\| ≤ 2H and zero beyond (J is quadratic in ψ*).
 2. *Search.* The fractional term is linearised at s = i(y + kw) for several heights y across S,
    which makes T quadratic; the eigenvalues of each companion matrix near its height are the
-   candidates, and the roots of the previous state of a continuation are candidates too.
+   candidates, and the roots of the previous state of a continuation are candidates too.  A
+   warm start (the previous roots alone) skips this search when they account for every root;
+   where two of them converge onto one (a complex pair turning into a real pair), the
+   reflection of that root about their mean is tried first as the lost partner.
 3. *Refinement.* Each candidate is refined by Newton's method on the exact T(λ) (Ruhe's
    iteration on the eigenpair); only converged roots are kept, brought into S and
    de-duplicated after refinement.  The strip S is placed with its edges in the largest gap
@@ -593,6 +596,24 @@ def _carried(previous, P: _Hill):
     return lams, W
 
 
+def _merged(P: _Hill, start, newton_steps, tol):
+    """Start points for the roots that a warm start lost: where two carried roots converge onto
+    one (a complex pair of exponents turning into a real pair between two states, each carried
+    root goes to the nearer of the new ones), the other root of the new pair is near the
+    reflection of that one about the pair's mean, λ_i + λ_j − λ*.  Returns (λ, vectors) of
+    those guesses (none when no two carried roots meet); Newton's method and the certificate
+    then decide, as for any candidate."""
+    lams0, V0 = start
+    lr, _, ok = _refine(P, lams0, V0, newton_steps)
+    guess, cols = [], []
+    for i in range(lr.size):
+        for j in range(i + 1, lr.size):
+            if ok[i] and ok[j] and abs(lr[i] - lr[j]) <= tol * (1.0 + abs(lr[i])):
+                guess.append(lams0[i] + lams0[j] - lr[i])
+                cols.append(j)
+    return np.array(guess, complex), np.asarray(V0)[:, cols]
+
+
 def floquet(state, previous=None, newton_steps=30, kernel="numba") -> Floquet:
     """The Floquet exponents of ``state`` (a :class:`~fracpipe.hb.solve.PeriodicState`) and a
     certified verdict (module text).
@@ -672,6 +693,15 @@ def floquet(state, previous=None, newton_steps=30, kernel="numba") -> Floquet:
                 lams = None                          # fall back to the global search
         else:
             lams = None
+    if lams is None and warm:
+        # two carried roots met (module text, step 3): their lost partner, before a global search
+        guess, gV = _merged(P, start, newton_steps, tol_same)
+        if guess.size:
+            l2, V2, c2, _ = settle(np.r_[start[0], guess], np.concatenate([start[1], gV], axis=1))
+            if l2.size == start[0].size:
+                count, why = _winding(P, c2, eps, rho, l2)
+                if count is not None and count == int(np.sum(l2.real > margin)):
+                    lams, V, c = l2, V2, c2
     if lams is None:
         cand, W = _search(P, -0.5 * P.height, _reach(P))
         if warm:
