@@ -248,8 +248,6 @@ def _exact_curve(ns, model):
 
 # ------------------------------------------------------------------ simulate
 def cmd_simulate(ns):
-    from .simulate import check_run, steady_response
-
     if ns.csv is not None:
         _output(ns.csv, "--csv")
     p = _params(ns)
@@ -279,7 +277,8 @@ def cmd_simulate(ns):
     checks.real(ns.F, "--F")
     limits = {} if ns.max_steps is None else {"max_steps": ns.max_steps}
     # the run with the longest step (the lowest Omega) is checked before anything is written
-    from .simulate import MAX_OMEGA_H, omega_max
+    # (the integrator imported only now: the checks above need neither numba nor SciPy)
+    from .simulate import MAX_OMEGA_H, check_run, omega_max, steady_response
     T = 2 * np.pi / min(Omegas)
     w_max = omega_max(model)
     if w_max * T / ns.steps > MAX_OMEGA_H:

@@ -2,7 +2,8 @@
 
 The case that once passed silently: a copy of the repository whose package was changed, run
 with the environment's fracpipe installed (editable) from another checkout.  nbval in the copy
-must execute the copy's package, so the change must show as differing outputs.
+must execute the copy's package, so the change must show as differing outputs.  The intro
+chapter is the smallest that prints a number of the package (the divergence velocities).
 """
 import os
 import pathlib
@@ -14,22 +15,22 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 SKIP = shutil.ignore_patterns(".git", "_build", ".hypothesis", "*.egg-info", "__pycache__", ".pytest_cache")
 CHANGE = '''
 
-# --- changed in this copy: every linear frequency moves by 1 %
-_orig_post_init = Model.__post_init__
+# --- changed in this copy: every divergence velocity moves by 1 %
+_orig_critical = Model.critical_velocities
 
 
+@property
 def _shifted(self):
-    _orig_post_init(self)
-    object.__setattr__(self, "c1", self.c1 * 1.0201)
+    return _orig_critical.fget(self) * 1.01
 
 
-Model.__post_init__ = _shifted
+Model.critical_velocities = _shifted
 '''
 
 
 def _nbval(copy):
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
-    return subprocess.run([sys.executable, "-m", "pytest", "-q", "book/linear.ipynb", "-p", "no:cacheprovider"],
+    return subprocess.run([sys.executable, "-m", "pytest", "-q", "book/intro.ipynb", "-p", "no:cacheprovider"],
                           cwd=copy, capture_output=True, text=True, env=env, timeout=600)
 
 

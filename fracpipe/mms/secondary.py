@@ -26,7 +26,6 @@ import functools
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import brentq
 
 from .. import checks
 from ..curves import Branches, ResponseCurve, trace_grid
@@ -229,6 +228,7 @@ class SecondaryResonance(ResonanceAnalysis):
         born).  ``"hb"`` (superharmonic only: the subharmonic's branch is not connected to the
         response in F̄) and ``"simulate"`` as for :meth:`frequency_response`.
         """
+        from scipy.optimize import brentq      # here: a command refused for its input needs no SciPy
         from .. import methods
         method = methods._resolve(self, method, options, fixed_force=False)
         sigma = self._sigma(sigma)

@@ -36,7 +36,6 @@ from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
-from scipy.optimize import brentq
 
 from .. import checks
 from ..curves import Branches, ResponseCurve
@@ -567,6 +566,7 @@ class DuffingFlow(PhaseFlow):
         The search starts from the roots with the coefficients frozen at the peak, where
         2k f² sin³γ cos γ = μ³ has its smaller root near sin γ = (μ³/(2kf²))^{1/3}.
         """
+        from scipy.optimize import brentq      # here: a command refused for its input needs no SciPy
         if self.k == 0:
             return np.zeros(0)
         s_pk, _ = self.point(np.array([0.0]))
@@ -674,6 +674,7 @@ class SubharmonicFlow(PhaseFlow):
         σ_min is the smallest root of E(σ) = σ − σ_min(coefficients at σ) at which E turns positive
         (one root, the closed form, when the coefficients do not depend on σ).
         """
+        from scipy.optimize import brentq      # here: a command refused for its input needs no SciPy
         lo_valid = self._bounds(-np.inf, np.inf)[0]
         s_c = float(self._sigma_min(0.0 if np.isfinite(lo_valid) and lo_valid < 0 else max(lo_valid, 0.0))[0])
         if not np.isfinite(s_c):

@@ -18,7 +18,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
 
 from .. import checks
 from ..model.galerkin import Model
@@ -91,6 +90,7 @@ class SubharmonicResonance(SecondaryResonance):
         -------
         list of (float, float)
         """
+        from scipy.optimize import brentq      # here: a command refused for its input needs no SciPy
         sigma = self._sigma(sigma)
         if Lambda_max is None:
             Lambda_max = self.omega * np.sqrt(10.0 / max(self.reduction.n, 1e-300)) * np.sqrt(3.0)
