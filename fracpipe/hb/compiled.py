@@ -31,7 +31,11 @@ path spends most of its time crossing into NumPy, dozens of times per continuati
 The results agree with the NumPy path to rounding, not bit for bit (another order of the sums).
 The linear algebra is a small LU factorisation with partial pivoting written here, which keeps
 to the band of the matrix and beats LAPACK (called through numba) at these sizes; only the real systems of the harmonic balance
-above :data:`LAPACK_MIN_N` unknowns (several modes, many harmonics) go to LAPACK.  An
+above :data:`LAPACK_MIN_N` unknowns (several modes, many harmonics) go to LAPACK.  Hill's
+complex matrices are factorised split into their real and imaginary parts
+(:func:`_lu_split`, :func:`_lu_dlog_split`): the same operations, so the same factors to the
+last bit, but on real rows, which the compiler vectorises (1.6-1.7x on the 54-66 unknowns of a
+superharmonic state, the same at 18).  An
 exactly singular T (an exact root on a node) is reported, not raised: Newton's method then
 falls back to the NumPy path (which takes least squares there), the certificate's integrand
 is then not finite, as on the NumPy path, and the phase is 0, as ``slogdet`` gives.
@@ -113,6 +117,33 @@ def _bands(A):
 
 
 @_jit
+def _bands_split(Ar, Ai):
+    """:func:`_bands` of the matrix Ar + iAi (an entry is zero when both parts are)."""
+    n = Ar.shape[0]
+    lo = 0
+    for d in range(n - 1, 0, -1):
+        hit = False
+        for j in range(n - d):
+            if Ar[j + d, j] != 0 or Ai[j + d, j] != 0:
+                hit = True
+                break
+        if hit:
+            lo = d
+            break
+    up = 0
+    for d in range(n - 1, 0, -1):
+        hit = False
+        for j in range(n - d):
+            if Ar[j, j + d] != 0 or Ai[j, j + d] != 0:
+                hit = True
+                break
+        if hit:
+            up = d
+            break
+    return lo, up
+
+
+@_jit
 def _pivot(A, j, hi):
     """The pivot of column j among the rows j … hi − 1: (row, |Re| + |Im| of it), the first of
     the largest (as LAPACK's zgetrf chooses)."""
@@ -161,33 +192,67 @@ def _lu_dlog(A, dA, lo, up):
     """tr(A⁻¹A′) = d log det A, from the LU factorisation of ``A`` (partial pivoting, as
     :func:`_lu`) differentiated along: A′ in ``dA`` is carried through the same eliminations
     (forward mode), and d log det A = Σ_j U′_jj / U_jj.  ``lo``, ``up``: the bandwidths of A
-    (A′ inside them).  Both are overwritten; L is not kept.  (g, ok), ``ok`` False if a pivot
-    is exactly zero.  It costs about 3n·p(p + q) products (three per entry of the eliminated
-    band): about n³ on a full A, as the diagonal blocks of A⁻¹ do (an LU and n triangular
-    solves), and far less on a banded one."""
+    (A′ inside them).  (g, ok), ``ok`` False if a pivot is exactly zero.  It costs about
+    3n·p(p + q) products (three per entry of the eliminated band): about n³ on a full A, as the
+    diagonal blocks of A⁻¹ do (an LU and n triangular solves), and far less on a banded one.
+    The work is :func:`_lu_dlog_split`'s, on a copy split into real and imaginary parts."""
     n = A.shape[0]
+    W = np.empty((4, n, n))
+    for i in range(n):
+        for j in range(n):
+            W[0, i, j] = A[i, j].real
+            W[1, i, j] = A[i, j].imag
+            W[2, i, j] = dA[i, j].real
+            W[3, i, j] = dA[i, j].imag
+    return _lu_dlog_split(W, lo, up)
+
+
+@_jit
+def _lu_dlog_split(W, lo, up):
+    """:func:`_lu_dlog` on A = W[0] + iW[1], A′ = W[2] + iW[3] (overwritten; L is not kept).
+
+    The same operations as on complex entries, in the same order (a complex product is
+    (ac − bd) + i(ad + bc) either way, and nothing is fused), so the result is the same to the
+    last bit; but the row updates, the inner loop, run on four real rows, which the compiler
+    vectorises, and complex rows it does not: measured side by side on the Hill matrices of the
+    hb chapter's superharmonic curve (n = 58, 62) 1.6x faster, the same at n = 18."""
+    n = W.shape[1]
+    Ar, Ai, dAr, dAi = W[0], W[1], W[2], W[3]
     g = 0j
     for j in range(n):
         hi = min(n, j + lo + 1)
         ce = min(n, j + lo + up + 1)
-        p, best = _pivot(A, j, hi)
+        p = j                                      # the pivot: the first of the largest |Re| + |Im|
+        best = abs(Ar[j, j]) + abs(Ai[j, j])
+        for i in range(j + 1, hi):
+            v = abs(Ar[i, j]) + abs(Ai[i, j])
+            if v > best:
+                best, p = v, i
         if best == 0.0:
             return 0j, False
         if p != j:
             for c in range(j, ce):
-                A[j, c], A[p, c] = A[p, c], A[j, c]
-                dA[j, c], dA[p, c] = dA[p, c], dA[j, c]
-        inv = 1.0 / A[j, j]
-        dpiv = dA[j, j]
+                Ar[j, c], Ar[p, c] = Ar[p, c], Ar[j, c]
+                Ai[j, c], Ai[p, c] = Ai[p, c], Ai[j, c]
+                dAr[j, c], dAr[p, c] = dAr[p, c], dAr[j, c]
+                dAi[j, c], dAi[p, c] = dAi[p, c], dAi[j, c]
+        inv = 1.0 / complex(Ar[j, j], Ai[j, j])
+        dpiv = complex(dAr[j, j], dAi[j, j])
         g += dpiv * inv
+        o = j + 1
+        m = ce - o
         for i in range(j + 1, hi):
-            f = A[i, j] * inv
-            df = (dA[i, j] - f * dpiv) * inv
+            f = complex(Ar[i, j], Ai[i, j]) * inv
+            df = (complex(dAr[i, j], dAi[i, j]) - f * dpiv) * inv
             if f != 0 or df != 0:
-                for c in range(j + 1, ce):
-                    a = A[j, c]
-                    A[i, c] -= f * a
-                    dA[i, c] -= df * a + f * dA[j, c]
+                fr, fi, dfr, dfi = f.real, f.imag, df.real, df.imag
+                for c in range(m):                 # A_i −= f A_j,  A′_i −= f′ A_j + f A′_j
+                    ar, ai = Ar[j, o + c], Ai[j, o + c]
+                    dar, dai = dAr[j, o + c], dAi[j, o + c]
+                    Ar[i, o + c] -= fr * ar - fi * ai
+                    Ai[i, o + c] -= fr * ai + fi * ar
+                    dAr[i, o + c] -= (dfr * ar - dfi * ai) + (fr * dar - fi * dai)
+                    dAi[i, o + c] -= (dfr * ai + dfi * ar) + (fr * dai + fi * dar)
     return g, True
 
 
@@ -216,6 +281,74 @@ def _lu_solve(LU, piv, B):
 
 
 @_jit
+def _split(A, W):
+    """W[0] = Re A, W[1] = Im A (W of shape (≥ 2, n, n))."""
+    n = A.shape[0]
+    for i in range(n):
+        for j in range(n):
+            W[0, i, j] = A[i, j].real
+            W[1, i, j] = A[i, j].imag
+
+
+@_jit
+def _lu_split(W, piv):
+    """:func:`_lu` of the complex matrix W[0] + iW[1], in place: the same operations in the same
+    order, so the same factors to the last bit, the row updates on real rows (vectorised, as in
+    :func:`_lu_dlog_split`).  False if a pivot is exactly zero."""
+    Ar, Ai = W[0], W[1]
+    n = Ar.shape[0]
+    lo, up = _bands_split(Ar, Ai)
+    for j in range(n):
+        hi = min(n, j + lo + 1)
+        ce = min(n, j + lo + up + 1)
+        p = j
+        best = abs(Ar[j, j]) + abs(Ai[j, j])
+        for i in range(j + 1, hi):
+            v = abs(Ar[i, j]) + abs(Ai[i, j])
+            if v > best:
+                best, p = v, i
+        piv[j] = p
+        if best == 0.0:
+            return False
+        if p != j:
+            for c in range(n):
+                Ar[j, c], Ar[p, c] = Ar[p, c], Ar[j, c]
+                Ai[j, c], Ai[p, c] = Ai[p, c], Ai[j, c]
+        inv = 1.0 / complex(Ar[j, j], Ai[j, j])
+        o = j + 1
+        m = ce - o
+        for i in range(j + 1, hi):
+            f = complex(Ar[i, j], Ai[i, j]) * inv
+            Ar[i, j], Ai[i, j] = f.real, f.imag
+            if f != 0:
+                fr, fi = f.real, f.imag
+                for c in range(m):
+                    ar, ai = Ar[j, o + c], Ai[j, o + c]
+                    Ar[i, o + c] -= fr * ar - fi * ai
+                    Ai[i, o + c] -= fr * ai + fi * ar
+    return True
+
+
+@_jit
+def _lu_solve_split(W, piv, b):
+    """:func:`_lu_solve` with the factors of :func:`_lu_split`, one right-hand side ``b`` (n,),
+    in place (the same operations, so the same solution to the last bit)."""
+    Ar, Ai = W[0], W[1]
+    n = b.size
+    for j in range(n):
+        p = piv[j]
+        if p != j:
+            b[j], b[p] = b[p], b[j]
+    for i in range(n):
+        for k in range(i):
+            b[i] -= complex(Ar[i, k], Ai[i, k]) * b[k]
+    for i in range(n - 1, -1, -1):
+        for k in range(i + 1, n):
+            b[i] -= complex(Ar[i, k], Ai[i, k]) * b[k]
+        b[i] *= 1.0 / complex(Ar[i, i], Ai[i, i])
+
+
+@_jit
 def hill_matrices(lams, k, w, J, I, G, C1, C3, alpha):
     """T(λ) and T′(λ) for each λ of ``lams``: shapes (B, n, n)."""
     n = J.shape[0]
@@ -237,8 +370,9 @@ def refine(lams, V, k, w, J, I, G, C1, C3, alpha, steps):
     done = np.zeros(B, np.bool_)
     T = np.empty((n, n), np.complex128)
     dT = np.zeros((n, n), np.complex128)
+    W = np.empty((2, n, n))
     piv = np.empty(n, np.int64)
-    rhs = np.empty((n, 1), np.complex128)
+    rhs = np.empty(n, np.complex128)
     for b in range(B):
         nrm = 0.0
         for i in range(n):
@@ -256,15 +390,16 @@ def refine(lams, V, k, w, J, I, G, C1, C3, alpha, steps):
                 acc = 0j
                 for j in range(n):
                     acc += dT[i, j] * v[j]
-                rhs[i, 0] = acc
-            if not _lu(T, piv):
+                rhs[i] = acc
+            _split(T, W)
+            if not _lu_split(W, piv):
                 return lams, V, done, False
-            _lu_solve(T, piv, rhs)
+            _lu_solve_split(W, piv, rhs)
             cu = 0j
             cv = 0j
             finite = True
             for i in range(n):
-                u = rhs[i, 0]
+                u = rhs[i]
                 if not (math.isfinite(u.real) and math.isfinite(u.imag)):
                     finite = False
                 cu += c[i].conjugate() * u
@@ -275,7 +410,7 @@ def refine(lams, V, k, w, J, I, G, C1, C3, alpha, steps):
             delta = cv / cu
             lam = lam - delta
             for i in range(n):
-                v[i] = rhs[i, 0] / cu
+                v[i] = rhs[i] / cu
             if not (math.isfinite(lam.real) and math.isfinite(lam.imag)):
                 failed = True
                 break
@@ -291,19 +426,21 @@ def refine(lams, V, k, w, J, I, G, C1, C3, alpha, steps):
 
 
 @_jit
-def _dlog_one(T, dT, z, known, k, w, J, I, G, C1, C3, alpha):
-    """tr(T(z)⁻¹T′(z)) − Σ_j 1/(z − λ_j) at one node (T, dT: workspace); (value, ok), ``ok``
-    False if T is exactly singular.  The trace is d log det T, from the LU of T differentiated
-    along (:func:`_lu_dlog`, inside the band of T): measured side by side it beats the diagonal
-    blocks of T⁻¹ (one LU and n triangular solves) at every size the kernels take, by about
-    15 % on a full T of n = 62 and by far on a banded one (many more harmonics than the
-    coupling spans: the secondary resonances, several modes)."""
-    n = T.shape[0]
+def _dlog_one(W, z, known, k, w, J, I, G, C1, C3, alpha):
+    """tr(T(z)⁻¹T′(z)) − Σ_j 1/(z − λ_j) at one node (W: workspace, shape (4, n, n)); (value, ok),
+    ``ok`` False if T is exactly singular.  The trace is d log det T, from the LU of T
+    differentiated along (:func:`_lu_dlog_split`, inside the band of T): measured side by side
+    it beats the diagonal blocks of T⁻¹ (one LU and n triangular solves) at every size the
+    kernels take, by about 15 % on a full T of n = 62 and by far on a banded one (many more
+    harmonics than the coupling spans: the secondary resonances, several modes)."""
+    n = J.shape[0]
     N = I.shape[0]
     for i in range(n):
         for j in range(n):
-            T[i, j] = J[i, j]
-            dT[i, j] = 0
+            W[0, i, j] = J[i, j].real
+            W[1, i, j] = J[i, j].imag
+            W[2, i, j] = 0.0
+            W[3, i, j] = 0.0
     for q in range(k.size):
         s = z + 1j * k[q] * w
         sa = _power(s, alpha)                  # once per block, for T and for T′
@@ -311,12 +448,16 @@ def _dlog_one(T, dT, z, known, k, w, J, I, G, C1, C3, alpha):
         for i in range(N):
             for j in range(N):
                 frac = sa * C3[i, j]
-                T[o + i, o + j] += s * s * I[i, j] + s * G[i, j] + C1[i, j] + frac
+                t = complex(W[0, o + i, o + j], W[1, o + i, o + j]) + (s * s * I[i, j] + s * G[i, j] + C1[i, j] + frac)
+                W[0, o + i, o + j] = t.real
+                W[1, o + i, o + j] = t.imag
                 # numba raises on a complex 0/0; NumPy gives nan + nan·i (s = 0, the branch point)
                 q_frac = alpha * frac / s if s != 0 else complex(math.nan, math.nan)
-                dT[o + i, o + j] = 2.0 * s * I[i, j] + G[i, j] + q_frac
-    lo, up = _bands(T)
-    g, ok = _lu_dlog(T, dT, lo, up)
+                d = 2.0 * s * I[i, j] + G[i, j] + q_frac
+                W[2, o + i, o + j] = d.real
+                W[3, o + i, o + j] = d.imag
+    lo, up = _bands_split(W[0], W[1])
+    g, ok = _lu_dlog_split(W, lo, up)
     if not ok:
         return 0j, False
     for j in range(known.size):
@@ -330,10 +471,9 @@ def dlogdet(z, known, k, w, J, I, G, C1, C3, alpha):
     exactly singular."""
     n = J.shape[0]
     out = np.empty(z.size, np.complex128)
-    T = np.empty((n, n), np.complex128)
-    dT = np.empty((n, n), np.complex128)
+    W = np.empty((4, n, n))
     for b in range(z.size):
-        g, ok = _dlog_one(T, dT, z[b], known, k, w, J, I, G, C1, C3, alpha)
+        g, ok = _dlog_one(W, z[b], known, k, w, J, I, G, C1, C3, alpha)
         if not ok:
             return out, False
         out[b] = g
@@ -341,16 +481,19 @@ def dlogdet(z, known, k, w, J, I, G, C1, C3, alpha):
 
 
 @_jit
-def _phase_one(T, piv, z, k, w, J, I, G, C1, C3, alpha):
+def _phase_one(T, W, piv, z, k, w, J, I, G, C1, C3, alpha):
+    """exp(i arg det T(z)) from the LU of T (:func:`_lu_split`; T, W, piv: workspace), 0 where
+    T is exactly singular."""
     dT = np.zeros((1, 1), np.complex128)
     _fill(T, dT, z, k, w, J, I, G, C1, C3, alpha, False)
-    if not _lu(T, piv):
+    _split(T, W)
+    if not _lu_split(W, piv):
         return 0j
     sign = 1.0 + 0j
     for i in range(T.shape[0]):
         if piv[i] != i:
             sign = -sign
-        d = T[i, i]
+        d = complex(W[0, i, i], W[1, i, i])
         sign *= d / abs(d)
     return sign
 
@@ -369,7 +512,7 @@ def winding(za, zb, known, tol, max_levels, max_bad, gx, gwk, gwg, k, w, J, I, G
     n = J.shape[0]
     T = np.empty((n, n), np.complex128)
     piv = np.empty(n, np.int64)
-    dT = np.empty((n, n), np.complex128)
+    W = np.empty((4, n, n))
     ng = gx.size
     a = za.copy()
     b = zb.copy()
@@ -387,8 +530,7 @@ def winding(za, zb, known, tol, max_levels, max_bad, gx, gwk, gwg, k, w, J, I, G
             sk = 0j
             sg = 0j
             for q in range(ng):
-                gq, ok_q = _dlog_one(T, dT, mid + half * gx[q], known, k, w, J, I, G, C1, C3,
-                                     alpha)
+                gq, ok_q = _dlog_one(W, mid + half * gx[q], known, k, w, J, I, G, C1, C3, alpha)
                 if not ok_q:
                     return 1, 0.0, 0.0
                 sk += gwk[q] * gq
@@ -456,7 +598,7 @@ def winding(za, zb, known, tol, max_levels, max_bad, gx, gwk, gwg, k, w, J, I, G
             if hit >= 0:
                 pe[e] = vals[hit]
             else:
-                pe[e] = _phase_one(T, piv, zq, k, w, J, I, G, C1, C3, alpha)
+                pe[e] = _phase_one(T, W, piv, zq, k, w, J, I, G, C1, C3, alpha)
                 pts[npts] = zq
                 vals[npts] = pe[e]
                 npts += 1
@@ -484,9 +626,10 @@ def phase(z, k, w, J, I, G, C1, C3, alpha):
     n = J.shape[0]
     out = np.empty(z.size, np.complex128)
     T = np.empty((n, n), np.complex128)
+    W = np.empty((2, n, n))
     piv = np.empty(n, np.int64)
     for b in range(z.size):
-        out[b] = _phase_one(T, piv, z[b], k, w, J, I, G, C1, C3, alpha)
+        out[b] = _phase_one(T, W, piv, z[b], k, w, J, I, G, C1, C3, alpha)
     return out
 
 
