@@ -359,6 +359,13 @@ def test_the_banded_lu_and_its_derivative():
         ref = np.trace(np.linalg.solve(A, dA))
         g, ok = compiled._lu_dlog(A.copy(), dA.copy(), p, p)
         assert ok and abs(g - ref) < 1e-11 * abs(ref)
+        # the split factorisation (real and imaginary rows) is the complex one to the last bit
+        W, piv2 = np.stack([A.real, A.imag]), np.empty(n, np.int64)
+        assert compiled._lu_split(W, piv2) and np.array_equal(piv2, piv)
+        assert np.array_equal(W[0] + 1j * W[1], LU)
+        y = b[:, 0].copy()
+        compiled._lu_solve_split(W, piv2, y)
+        assert np.array_equal(y, x[:, 0])
     assert compiled._lu_dlog(np.zeros((3, 3), complex), np.zeros((3, 3), complex), 2, 2) == (0j, False)
 
 
