@@ -357,6 +357,29 @@ def test_compiled_newton_agrees_with_the_numpy_iterations(n_modes, period, H):
             newton(system, 40.0 * x0 + 1.0, Omega, F, 1e-11, maxiter=1)
 
 
+def test_compiled_harmonic_tail_agrees_with_the_numpy_one():
+    # the weight of the two highest harmonics, which the continuation checks at every step,
+    # compiled on the kernels' systems: hypot(a_k, b_k) where NumPy takes abs(a_k - i b_k), so
+    # the two agree to a few ulps; 0 when every harmonic is 0, NaN when one is, for H = 1 too
+    # (where the two highest harmonics are 0 and 1)
+    import importlib
+    from fracpipe.hb.residual import HBSystem
+    solve = importlib.import_module("fracpipe.hb.solve")
+    rng = np.random.default_rng(3)
+    model = Model(Params(), n_modes=2)
+    for H in (1, 2, 5, 9):
+        fast, ref = HBSystem(model, 1, H), HBSystem(model, 1, H, "numpy")
+        for t in range(100):
+            x = rng.normal(size=fast.size) * 10.0 ** rng.integers(-12, 3, size=fast.size)
+            if t % 3 == 0:
+                x.reshape(2, -1)[:, -2:] = 0.0                   # a top harmonic exactly zero
+            a, b = solve._tail(fast, x), solve._tail(ref, x)
+            assert abs(a - b) <= 1e-15 * b and 0.0 < b <= 1.0
+        assert solve._tail(fast, np.zeros(fast.size)) == solve._tail(ref, np.zeros(fast.size)) == 0.0
+        x[1] = np.nan
+        assert np.isnan(solve._tail(fast, x)) and np.isnan(solve._tail(ref, x))
+
+
 def test_statistics_on_a_grid_and_checks_at_exact_detunings_do_not_depend_on_the_steps():
     # compare.on_grid, peak_of and check_by_simulation solve their states at the given detunings:
     # two continuations with different steps give the same states (to the Newton tolerance), the

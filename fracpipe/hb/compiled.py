@@ -14,6 +14,8 @@ path spends most of its time crossing into NumPy, dozens of times per continuati
 * :func:`hb_newton` — Newton's method at fixed (Ω, F̄) (``solve.newton``), one call;
 * :func:`hb_correct`, :func:`hb_tangent` — the continuation's bordered Newton corrector (in Ω or
   in F̄) and its tangent, one call each;
+* :func:`harmonic_tail` — the weight of the two highest harmonics (``solve._tail``), which the
+  continuation checks at every step;
 * :func:`hill_coupling` — Hill's coupling Ĵ_{k−l} from the state (a DFT of ∂N/∂ψ at the samples);
 * :func:`hill_matrices` — T(λ) = Ĵ + blockdiag_k Q(λ + ikw) and T′(λ), with
   Q(s) = s²I + sG + C₁ + s^α C₃ and Q′(s) = 2sI + G + αs^α C₃/s (``Model._dynamic``; s^α on the
@@ -50,7 +52,7 @@ import numba.np.linalg as _numba_linalg
 import numpy as np
 
 __all__ = ["hb_evaluate", "hb_newton", "hb_correct", "hb_tangent", "hill_matrices", "refine", "dlogdet", "phase",
-           "winding", "floquet_warm", "hill_coupling"]
+           "winding", "floquet_warm", "hill_coupling", "harmonic_tail"]
 
 # (not fastmath={"contract"}: fused multiply-adds made the Floquet kernels about 15 % faster in one
 # measured run, but the results then depend on whether the CPU has FMA, and a stored output moved
@@ -1113,6 +1115,28 @@ def hb_tangent(Rx, Rp, xs, ps, t_prev):
     for i in range(n + 1):
         rhs[i] /= nrm
     return rhs, True
+
+
+@_jit
+def harmonic_tail(x, N, H):
+    """``solve._tail`` of the unknowns ``x`` (N modes, harmonics 0 … H): the largest |c_k| of the
+    two highest harmonics (k = H − 1 and H) over the largest |c_k| of all, 0 when every one is
+    0, NaN when one is; |c_0| = |a_0|, |c_k| = hypot(a_k, b_k), as ``numpy.abs`` takes them."""
+    M = 2 * H + 1
+    top = 0.0
+    last = 0.0
+    for j in range(N):
+        for q in range(H + 1):
+            c = abs(x[j * M]) if q == 0 else math.hypot(x[j * M + q], x[j * M + H + q])
+            if c != c:
+                return math.nan
+            if c > top:
+                top = c
+            if q >= H - 1 and c > last:
+                last = c
+    if top == 0.0:
+        return 0.0
+    return last / top
 
 
 @_jit

@@ -99,7 +99,11 @@ def _stalled(Omega, rr):
 
 
 def _tail(system, x):
-    """Weight of the two highest retained harmonics relative to the largest one."""
+    """Weight of the two highest retained harmonics relative to the largest one (compiled,
+    :func:`fracpipe.hb.compiled.harmonic_tail`, on the kernels' systems: a continuation asks at
+    every step)."""
+    if system.kernel == "numba":
+        return float(compiled.harmonic_tail(np.ascontiguousarray(x, float), system.N, system.H))
     c = np.abs(system.complex_harmonics(x))
     top = float(np.max(c)) if c.size else 0.0
     if top == 0.0:
