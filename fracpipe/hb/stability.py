@@ -694,7 +694,7 @@ def floquet(state, previous=None, newton_steps=30, kernel="numba") -> Floquet:
         else:
             lams = None
     if lams is None and warm:
-        # two carried roots met (module text, step 3): their lost partner, before a global search
+        # two carried roots met (module text, step 2): their lost partner, before a global search
         guess, gV = _merged(P, start, newton_steps, tol_same)
         if guess.size:
             l2, V2, c2, _ = settle(np.r_[start[0], guess], np.concatenate([start[1], gV], axis=1))
