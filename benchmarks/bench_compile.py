@@ -39,6 +39,9 @@ import tempfile
 import time
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+from timing import revision_package  # noqa: E402
 
 WORKLOAD = r'''
 import warnings
@@ -68,9 +71,7 @@ def _copy(dest, rev=None):
     if rev is None:
         shutil.copytree(ROOT / "fracpipe", dest / "fracpipe", ignore=shutil.ignore_patterns("__pycache__"))
     else:
-        archive = subprocess.run(["git", "-C", str(ROOT), "archive", rev, "fracpipe"], check=True,
-                                 capture_output=True).stdout
-        subprocess.run(["tar", "-x", "-C", str(dest)], input=archive, check=True)
+        revision_package(rev, dest)
 
 
 def _run(where):

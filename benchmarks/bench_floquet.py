@@ -20,13 +20,14 @@ time over this one's.  The last line is one JSON object.
 """
 import argparse
 import json
-import os
 import pathlib
-import subprocess
 import sys
 import tempfile
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+from timing import fresh_runner, revision_package  # noqa: E402
 
 RUN = r'''
 import hashlib, json, time
@@ -71,19 +72,6 @@ print(json.dumps(out))
 '''
 
 
-def _runner(path, code):
-    """``code`` in a fresh interpreter on the package at ``path``: its last line, as JSON; run
-    once first (numba's cache for that copy)."""
-    env = {**os.environ, "PYTHONPATH": str(path), "OPENBLAS_NUM_THREADS": "1"}
-
-    def run():
-        r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True,
-                           cwd=tempfile.gettempdir())
-        return json.loads(r.stdout.strip().splitlines()[-1])
-    run()
-    return run
-
-
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--against", help="a git revision to time side by side (e.g. HEAD~1)")
@@ -92,16 +80,14 @@ def main():
     code = RUN.replace("{repeat}", str(max(1, args.repeat)))
     keys = ("primary_us", "superharmonic_us", "curve_s")
     with tempfile.TemporaryDirectory() as tmp:
-        runs = {"this": _runner(ROOT, code)}
+        runs = {"this": fresh_runner(ROOT, code)}
         if args.against:
-            archive = subprocess.run(["git", "-C", str(ROOT), "archive", args.against, "fracpipe"], check=True,
-                                     capture_output=True).stdout
-            subprocess.run(["tar", "-x", "-C", tmp], input=archive, check=True)
-            runs["against"] = _runner(tmp, code)
+            revision_package(args.against, tmp)
+            runs["against"] = fresh_runner(tmp, code)
         best, seen = {}, {}
         for _ in range(2):                                   # the revisions in turn, twice
             for k, run in runs.items():
-                r = run()
+                r = json.loads(run())
                 seen.setdefault(k, r)
                 best[k] = {q: min(best.get(k, {}).get(q, float("inf")), r[q]) for q in keys}
     this = seen["this"]

@@ -24,9 +24,7 @@ The last line is one JSON object.
 import argparse
 import importlib
 import json
-import os
 import pathlib
-import subprocess
 import sys
 import tempfile
 import warnings
@@ -37,7 +35,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
-from timing import alternately  # noqa: E402
+from timing import alternately, fresh_runner, revision_package  # noqa: E402
 
 FIGURES = (6, 7, 14, 15, 22, 23)
 FIGURE_RUN = r'''
@@ -96,19 +94,6 @@ def _sweeps():
     return out
 
 
-def _runner(path, code):
-    """A function running ``code`` in a fresh interpreter on the package at ``path``, returning
-    its last line of output; run once first (numba's cache for that copy)."""
-    env = {**os.environ, "PYTHONPATH": str(path), "OPENBLAS_NUM_THREADS": "1"}
-
-    def run():
-        r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True,
-                           cwd=tempfile.gettempdir())
-        return r.stdout.strip().splitlines()[-1]
-    run()
-    return run
-
-
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--against", help="a git revision whose figures to time side by side (e.g. HEAD~1)")
@@ -135,12 +120,10 @@ def main():
            "batch_speedup": round(t["v"] / t["b"], 2)}
     if args.against:
         with tempfile.TemporaryDirectory() as tmp:
-            archive = subprocess.run(["git", "-C", str(ROOT), "archive", args.against, "fracpipe"], check=True,
-                                     capture_output=True).stdout
-            subprocess.run(["tar", "-x", "-C", tmp], input=archive, check=True)
+            revision_package(args.against, tmp)
             code = FIGURE_RUN.format(figures=FIGURES)
-            runs = {"this": _runner(ROOT, code), "against": _runner(tmp, code)}
-            conc = {"this": _runner(ROOT, CONCLUSIONS_RUN), "against": _runner(tmp, CONCLUSIONS_RUN)}
+            runs = {"this": fresh_runner(ROOT, code), "against": fresh_runner(tmp, code)}
+            conc = {"this": fresh_runner(ROOT, CONCLUSIONS_RUN), "against": fresh_runner(tmp, CONCLUSIONS_RUN)}
             times = {k: float("inf") for k in runs}
             per_point = {k: float("inf") for k in conc}
             verdicts = {}

@@ -264,6 +264,13 @@ def test_compiled_kernels_agree_with_the_numpy_reference():
     assert not stability._compiled_pays(33, 2, 24) and not stability._compiled_pays(25, 4, 6)
 
 
+def _forbid_the_global_search(monkeypatch):
+    """Make the global search fail, so that a warm start must account for every root itself."""
+    def no_search(*args, **kwargs):
+        raise AssertionError("the global search ran")
+    monkeypatch.setattr(stability, "_search", no_search)
+
+
 def test_a_warm_start_carries_over_another_truncation(monkeypatch):
     # along a superharmonic curve the Hill truncation K follows Omega (K >= w_max/w + 3): the
     # previous roots still start Newton's method, their vectors moved to their own harmonics,
@@ -285,9 +292,7 @@ def test_a_warm_start_carries_over_another_truncation(monkeypatch):
             assert np.array_equal(W[2 * q:2 * q + 2], np.broadcast_to(want, (2, W.shape[1])))
     cold = [hb.floquet(b) for _, b in pairs]
 
-    def no_search(*args, **kwargs):
-        raise AssertionError("the global search ran")
-    monkeypatch.setattr(stability, "_search", no_search)
+    _forbid_the_global_search(monkeypatch)
     for (a, b), ref in zip(pairs, cold):
         warm = hb.floquet(b, a.floquet)
         assert (warm.stable, warm.unstable) == (ref.stable, ref.unstable) and warm.stable is not None
@@ -321,9 +326,7 @@ def test_a_warm_start_finds_the_partner_of_two_roots_that_met(monkeypatch):
     assert len(pairs) >= 2
     cold = [hb.floquet(b) for _, b in pairs]
 
-    def no_search(*args, **kwargs):
-        raise AssertionError("the global search ran")
-    monkeypatch.setattr(stability, "_search", no_search)
+    _forbid_the_global_search(monkeypatch)
     for (a, b), ref in zip(pairs, cold):
         warm = hb.floquet(b, a.floquet)
         assert (warm.stable, warm.unstable) == (ref.stable, ref.unstable) and warm.stable is not None

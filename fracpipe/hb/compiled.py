@@ -90,37 +90,10 @@ def _fill(T, dT, lam, k, w, J, I, G, C1, C3, alpha, deriv):
 
 
 @_jit
-def _bands(A):
-    """(lower, upper) bandwidths of the square ``A``: the largest i − j and j − i of an entry that
-    is not exactly zero (the diagonals are scanned from the far corners inwards, so a full
-    matrix costs a few comparisons)."""
-    n = A.shape[0]
-    lo = 0
-    for d in range(n - 1, 0, -1):
-        hit = False
-        for j in range(n - d):
-            if A[j + d, j] != 0:
-                hit = True
-                break
-        if hit:
-            lo = d
-            break
-    up = 0
-    for d in range(n - 1, 0, -1):
-        hit = False
-        for j in range(n - d):
-            if A[j, j + d] != 0:
-                hit = True
-                break
-        if hit:
-            up = d
-            break
-    return lo, up
-
-
-@_jit
 def _bands_split(Ar, Ai):
-    """:func:`_bands` of the matrix Ar + iAi (an entry is zero when both parts are)."""
+    """(lower, upper) bandwidths of the square matrix Ar + iAi: the largest i − j and j − i of an
+    entry that is not exactly zero (both parts zero), the diagonals scanned from the far corners
+    inwards, so that a full matrix costs a few comparisons.  :func:`_bands` is its one-matrix case."""
     n = Ar.shape[0]
     lo = 0
     for d in range(n - 1, 0, -1):
@@ -143,6 +116,13 @@ def _bands_split(Ar, Ai):
             up = d
             break
     return lo, up
+
+
+@_jit
+def _bands(A):
+    """(lower, upper) bandwidths of the square ``A`` (real or complex): :func:`_bands_split` of
+    A alone."""
+    return _bands_split(A, A)
 
 
 @_jit
