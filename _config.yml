@@ -61,6 +61,7 @@ sphinx:
     docbars: book/_ext
     parallelread: book/_ext
     precompile: book/_ext
+    xdvpdf: book/_ext
   extra_extensions:
     - sphinx.ext.autodoc
     - sphinx.ext.napoleon

@@ -107,6 +107,8 @@ def pdf(tmp_path_factory):
                        capture_output=True, text=True, cwd=ROOT, timeout=900)
     path = out / "_build" / "latex" / "fracpipe.pdf"
     assert r.returncode == 0 and path.exists(), (r.stdout[-3000:] + r.stderr[-3000:])
+    # book/_ext/xdvpdf.py: the passes write .xdv and one xdvipdfmx makes the PDF
+    assert "Running 'xdvipdfmx" in r.stdout + r.stderr, r.stdout[-3000:]
     return path
 
 
