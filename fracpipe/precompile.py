@@ -14,9 +14,9 @@ follow load it.  The tests (the root ``conftest.py``) and the book's build
 Each part runs small problems through the entry points that the chapters and the tests use,
 so that each kernel is compiled for the argument types they give it, and no kernel is
 compiled by two parts: ``"hb"`` the harmonic balance (residual, Newton's method, the
-continuation's corrector and tangent) and the multiple-scales hard response;
-``"floquet"`` the Floquet analysis (on states that the NumPy reference solves, so as not to
-compile the harmonic balance again) and the two time integrators.  A kernel a part misses is
+continuation's corrector and tangent), the multiple-scales hard response and the two time
+integrators; ``"floquet"`` the Floquet analysis (on states that the NumPy reference solves, so
+as not to compile the harmonic balance again).  A kernel a part misses is
 compiled where it is first used, as before: nothing depends on this but the time.
 """
 from __future__ import annotations
@@ -36,7 +36,7 @@ PARTS = ("hb", "floquet")
 
 def _hb():
     import numpy as np
-    from . import Model, Params, primary, subharmonic, superharmonic
+    from . import Model, Params, integrate, primary, subharmonic, superharmonic
     model = Model(Params(alpha=0.3), n_modes=2)
     res = primary(model)
     res.frequency_response(150.0, (-0.4, 0.25), method="hb", stability=False)
@@ -51,11 +51,15 @@ def _hb():
     sub = subharmonic(model, F=float(fixed.force(s)))
     sub.frequency_response((s - 0.5, s + 0.5), method="hb", stability=False)
     np.asarray(sub.amplitudes(s))
+    model = Model(Params(alpha=0.3), n_modes=2)
+    Omega = float(model.omega[0])
+    integrate(model, 2.0, 0.02, method="gl", F=150.0, Omega=Omega)
+    integrate(model, 2.0, 0.02, method="cq", F=150.0, Omega=Omega)
 
 
 def _floquet():
     import numpy as np
-    from . import Model, Params, hb, integrate
+    from . import Model, Params, hb
     from .hb import compiled, stability
     from .hb.residual import HBSystem
     from .hb.solve import newton
@@ -72,10 +76,6 @@ def _floquet():
     z = np.array([0.1 + 0.5j])
     compiled.phase(z, *P.args)
     compiled.dlogdet(z, np.zeros(0, complex), *P.args)
-    model = Model(Params(alpha=0.3), n_modes=2)
-    Omega = float(model.omega[0])
-    integrate(model, 2.0, 0.02, method="gl", F=150.0, Omega=Omega)
-    integrate(model, 2.0, 0.02, method="cq", F=150.0, Omega=Omega)
 
 
 _WORK = {"hb": _hb, "floquet": _floquet}

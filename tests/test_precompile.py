@@ -87,3 +87,39 @@ def test_a_part_that_fails_or_hangs_is_reported_not_raised(monkeypatch):
     monkeypatch.setattr(pc, "_command", lambda part: [sys.executable, "-c", "pass"])
     assert pc.precompile(force=True) == {"warm": False, "seconds": pytest.approx(0, abs=30),
                                          "failed": [], "errors": {}}
+
+
+def _kernels():
+    """The functions decorated ``@_jit`` in the kernel modules: name -> (module file, node)."""
+    import ast
+    out = {}
+    for rel in ("fracpipe/hb/compiled.py", "fracpipe/mms/compiled.py"):
+        for node in ast.parse((ROOT / rel).read_text()).body:
+            if isinstance(node, ast.FunctionDef) and any(
+                    isinstance(d, ast.Name) and d.id == "_jit" for d in node.decorator_list):
+                out[node.name] = (rel, node)
+    return out
+
+
+def test_no_kernel_is_compiled_twice_for_a_literal_flag_or_for_a_shape_error():
+    # A literal True/False passed inside compiled code is a type of its own to numba: the callee
+    # is compiled once more for it (hb_evaluate was compiled three times, 2-3 s each on a fresh
+    # checkout).  An array assigned into a slice compiles numba's shape-error message code
+    # (about 2 s per process).  Both only cost compile time, so they are checked here.
+    import ast
+    kernels = _kernels()
+    assert {"hb_evaluate", "hb_newton", "winding", "floquet_warm", "_fill", "hard_newton"} <= set(kernels)
+    found = []
+    for name, (rel, fn) in kernels.items():
+        for node in ast.walk(fn):
+            if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id in kernels:
+                args = list(node.args) + [k.value for k in node.keywords]
+                if any(isinstance(a, ast.Constant) and isinstance(a.value, bool) for a in args):
+                    found.append(f"{rel}:{node.lineno} {name} calls {node.func.id} with a literal bool")
+            if isinstance(node, ast.Assign) and not isinstance(node.value, ast.Constant):
+                for t in node.targets:
+                    idx = t.slice if isinstance(t, ast.Subscript) else None
+                    parts = idx.elts if isinstance(idx, ast.Tuple) else [idx]
+                    if any(isinstance(p, ast.Slice) for p in parts):
+                        found.append(f"{rel}:{node.lineno} {name} assigns an array into a slice")
+    assert not found, "\n".join(found)

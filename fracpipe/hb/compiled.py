@@ -58,6 +58,12 @@ __all__ = ["hb_evaluate", "hb_newton", "hb_correct", "hb_tangent", "hill_matrice
 # measured run, but the results then depend on whether the CPU has FMA, and a stored output moved
 # in its 5th digit: the hb chapter's time integration started on the upper subharmonic state)
 _jit = nb.njit(cache=True, error_model="numpy")
+# Compile time (a fresh checkout compiles every kernel; tests/test_precompile.py checks both):
+# * a kernel called from a kernel with a literal flag (``True``) is compiled once more for that
+#   literal, which numba types apart from a run-time bool; the calls pass ``bool(True)``, a
+#   run-time bool, so that one compiled hb_evaluate serves every caller and Python;
+# * an array assigned into a slice (``x[:] = y``) compiles numba's shape-error message (about
+#   2 s a process); the kernels copy with loops.
 
 
 @_jit
@@ -337,7 +343,7 @@ def hill_matrices(lams, k, w, J, I, G, C1, C3, alpha):
     T = np.empty((lams.size, n, n), np.complex128)
     dT = np.zeros((lams.size, n, n), np.complex128)
     for b in range(lams.size):
-        _fill(T[b], dT[b], lams[b], k, w, J, I, G, C1, C3, alpha, True)
+        _fill(T[b], dT[b], lams[b], k, w, J, I, G, C1, C3, alpha, bool(True))
     return T, dT
 
 
@@ -367,7 +373,7 @@ def refine(lams, V, k, w, J, I, G, C1, C3, alpha, steps):
         lam = lams[b]
         failed = False
         for _ in range(steps):
-            _fill(T, dT, lam, k, w, J, I, G, C1, C3, alpha, True)
+            _fill(T, dT, lam, k, w, J, I, G, C1, C3, alpha, bool(True))
             for i in range(n):
                 acc = 0j
                 for j in range(n):
@@ -467,7 +473,7 @@ def _phase_one(T, W, piv, z, k, w, J, I, G, C1, C3, alpha):
     """exp(i arg det T(z)) from the LU of T (:func:`_lu_split`; T, W, piv: workspace), 0 where
     T is exactly singular."""
     dT = np.zeros((1, 1), np.complex128)
-    _fill(T, dT, z, k, w, J, I, G, C1, C3, alpha, False)
+    _fill(T, dT, z, k, w, J, I, G, C1, C3, alpha, bool(False))
     _split(T, W)
     if not _lu_split(W, piv):
         return 0j
@@ -532,9 +538,8 @@ def winding(za, zb, known, tol, max_levels, max_bad, gx, gwk, gwg, k, w, J, I, G
         na = np.empty(acc_a.size + good, np.complex128)
         nbb = np.empty(acc_a.size + good, np.complex128)
         ni = np.empty(acc_a.size + good, np.complex128)
-        na[:acc_a.size] = acc_a
-        nbb[:acc_a.size] = acc_b
-        ni[:acc_a.size] = acc_i
+        for q in range(acc_a.size):
+            na[q], nbb[q], ni[q] = acc_a[q], acc_b[q], acc_i[q]
         c = acc_a.size
         for sgm in range(m):
             if ok[sgm]:
@@ -677,7 +682,8 @@ def _pick(lams, V, mask):
     for b in range(lams.size):
         if mask[b]:
             out[q] = lams[b]
-            W[:, q] = V[:, b]
+            for i in range(V.shape[0]):
+                W[i, q] = V[i, b]
             q += 1
     return out, W
 
@@ -734,7 +740,8 @@ def floquet_warm(lams0, V0, steps, rho, height, eps, margin, same, tol, max_leve
         for b in range(lk.size):
             if moved[b]:
                 lk[b] = l2[q]
-                Vk[:, b] = V2[:, q]
+                for i in range(Vk.shape[0]):
+                    Vk[i, b] = V2[i, q]
                 keep[b] = ok2[q]
                 q += 1
         lk, Vk = _pick(lk, Vk, keep)
@@ -991,7 +998,8 @@ def hb_newton(x0, Omega, F, tol, maxiter, nu, E, P, trig, fvec, I, G, C1, C3, al
     singular Jacobian (the NumPy path takes least squares there)."""
     n = x0.size
     x = x0.copy()
-    R, J, _, sc = hb_evaluate(x, Omega, F, nu, E, P, trig, fvec, I, G, C1, C3, alpha, kappa, B, True, False)
+    R, J, _, sc = hb_evaluate(x, Omega, F, nu, E, P, trig, fvec, I, G, C1, C3, alpha, kappa, B, bool(True),
+                              bool(False))
     rr = _maxabs(R) / sc
     dx = np.empty(n)
     xn = np.empty(n)
@@ -1008,7 +1016,7 @@ def hb_newton(x0, Omega, F, tol, maxiter, nu, E, P, trig, fvec, I, G, C1, C3, al
             for i in range(n):
                 xn[i] = x[i] + t * dx[i]
             Rn, Jn, _, scn = hb_evaluate(xn, Omega, F, nu, E, P, trig, fvec, I, G, C1, C3, alpha, kappa, B,
-                                         True, False)
+                                         bool(True), bool(False))
             rrn = _maxabs(Rn) / scn
             if math.isfinite(rrn) and (rrn < rr or rrn <= tol):
                 accepted = True
@@ -1016,7 +1024,8 @@ def hb_newton(x0, Omega, F, tol, maxiter, nu, E, P, trig, fvec, I, G, C1, C3, al
             t *= 0.5
         if not accepted:
             return 2, x, rr, it
-        x[:] = xn
+        for i in range(n):
+            x[i] = xn[i]
         R, J, rr = Rn, Jn, rrn
     return (0 if rr <= tol else 1), x, rr, maxiter
 
@@ -1053,14 +1062,14 @@ def hb_correct(z_pred, t, xs, ps, tol, maxiter, in_F, Omega, F, nu, E, P, trig, 
             x[i] = z[i] * xs
         if in_F:
             R, J, Rp, sc = hb_evaluate(x, Omega, z[n] * ps, nu, E, P, trig, fvec, I, G, C1, C3, alpha, kappa,
-                                       B, True, False)
+                                       B, bool(True), bool(False))
             M = fvec.shape[1]
             for j in range(fvec.shape[0]):
                 for q in range(M):
                     Rp[j * M + q] = -fvec[j, q]
         else:
             R, J, Rp, sc = hb_evaluate(x, z[n] * ps, F, nu, E, P, trig, fvec, I, G, C1, C3, alpha, kappa, B,
-                                       True, True)
+                                       bool(True), bool(True))
         rr = _maxabs(R) / sc
         g = 0.0
         for i in range(n + 1):
@@ -1128,7 +1137,7 @@ def hill_coupling(x, k, E, trig, kappa, B):
     N = B.shape[0]
     nt, M = E.shape
     H = (M - 1) // 2
-    _, Jt = _cubic_samples(x, E, kappa, B, True)
+    _, Jt = _cubic_samples(x, E, kappa, B, bool(True))
     Jm = np.empty((2 * H + 1, N, N), np.complex128)
     for m in range(2 * H + 1):
         for i in range(N):

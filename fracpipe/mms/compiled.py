@@ -95,7 +95,7 @@ def hard_newton(Q, P, c, f0, kappa, B, K, separable, fixed_force, mode, tol, max
             sc = max(sc, abs(acc))
         sc = max(sc, abs(cb) * fmax)
         for it in range(maxiter + 1):
-            _hard_terms(z, kappa, B, K, separable, C, A, Bm, False)
+            _hard_terms(z, kappa, B, K, separable, C, A, Bm, bool(False))
             worst = 0.0
             for i in range(N):
                 acc = 0j
@@ -110,7 +110,7 @@ def hard_newton(Q, P, c, f0, kappa, B, K, separable, fixed_force, mode, tol, max
                 break
             if it == maxiter:
                 break
-            _hard_terms(z, kappa, B, K, separable, C, A, Bm, True)
+            _hard_terms(z, kappa, B, K, separable, C, A, Bm, bool(True))
             for i in range(N):
                 for j in range(N):
                     m1 = Q[b, i, j] + A[i, j] + Bm[i, j]
