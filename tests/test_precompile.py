@@ -70,6 +70,9 @@ def test_a_model_sent_to_a_worker_keeps_read_only_arrays():
             assert np.array_equal(a, b) and not b.flags.writeable, name
         assert not back.stretching.B.flags.writeable
         assert np.array_equal(back.stretching.B, m.stretching.B)
+        # the cubic of some modes alone (the multiple scales' modal problem) is read-only too:
+        # with clamped ends its B was writable, and hard_newton was compiled a second time
+        assert not m.stretching.restricted([0, 1]).B.flags.writeable
 
 
 def test_a_part_that_fails_or_hangs_is_reported_not_raised(monkeypatch):

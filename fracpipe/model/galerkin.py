@@ -118,6 +118,13 @@ class Stretching:
     _K: np.ndarray = field(init=False, repr=False, compare=False, default=None)
 
     def __post_init__(self):
+        # B read-only on every support, as the pinned one is (shared): the compiled kernels then
+        # see one array type, and are compiled once for it
+        B = np.asarray(self.B, float)
+        if B.flags.writeable:
+            B = B.copy()
+            B.setflags(write=False)
+        object.__setattr__(self, "B", B)
         # on pinned ends the separable form, evaluated as Eqs. (18), (20) write it
         object.__setattr__(self, "_K", self.separable if self.diagonal else None)
 
