@@ -132,21 +132,27 @@ def test_primary_branches_no_repeated_exponent_and_exactly_the_middle_unstable(a
 
 
 def _brute_count(state):
-    """Roots of det T with Re > eps in the certificate's rectangle, by the phase of det T at
-    80 000 points of the contour (no quadrature, no deflation), with the NumPy reference of T."""
+    """Roots of det T with Re > eps in the certificate's rectangle, by the phase of det T on a
+    uniform grid of the contour (no quadrature, no deflation, no adaptive sampling), with the
+    NumPy reference of T: the grid doubles from 10 000 points until no phase step between
+    neighbours exceeds 1 rad (well below pi: a step that hides a turn would be near pi)."""
     P = stability._hill(state, "numpy")
     rho = stability._rho(P)
     eps = 0.5 * stability.MARGIN * (1 + P.w)
     c = stability._place(P, state.floquet._track[1])
-    t = np.linspace(0.0, 4.0, 80001)
     corners = np.array([eps + 1j * c, rho + 1j * c, rho + 1j * (c + P.height), eps + 1j * (c + P.height),
                         eps + 1j * c])
-    e = np.minimum(np.floor(t).astype(int), 3)
-    z = corners[e] + (corners[e + 1] - corners[e]) * (t - e)
-    ph = np.concatenate([stability._phase(P, z[i:i + 8000]) for i in range(0, z.size, 8000)])
-    d = np.angle(ph[1:] / ph[:-1])
-    assert np.max(np.abs(d)) < 1.5                    # resolved: no phase step near pi, none hides a turn
-    return int(round(np.sum(d) / (2 * np.pi)))
+    n = 10_000
+    while True:
+        t = np.linspace(0.0, 4.0, n + 1)
+        e = np.minimum(np.floor(t).astype(int), 3)
+        z = corners[e] + (corners[e + 1] - corners[e]) * (t - e)
+        ph = np.concatenate([stability._phase(P, z[i:i + 8000]) for i in range(0, z.size, 8000)])
+        d = np.angle(ph[1:] / ph[:-1])
+        if np.max(np.abs(d)) < 1.0:                   # resolved: no phase step near pi hides a turn
+            return int(round(np.sum(d) / (2 * np.pi)))
+        assert n < 1_280_000, "the phase is not resolved on 1.28 million points"
+        n *= 2
 
 
 def test_the_certificate_agrees_with_a_dense_count():
