@@ -380,6 +380,33 @@ def test_compiled_harmonic_tail_agrees_with_the_numpy_one():
         assert np.isnan(solve._tail(fast, x)) and np.isnan(solve._tail(ref, x))
 
 
+def test_compiled_harmonic_parity_agrees_with_the_numpy_one():
+    # stability._hill decides whether a state has odd harmonics only (the halved Hill problem)
+    # from the largest |c_k| of all and of the even k: compiled and NumPy agree to a few ulps,
+    # and on the decision for states with odd harmonics, with even ones, and with even ones
+    # near the 1e-12 threshold (1e-10 and 1e-14 of the largest)
+    from fracpipe.hb import compiled
+    rng = np.random.default_rng(5)
+    for N, H in ((1, 1), (1, 5), (2, 2), (2, 9), (3, 7)):
+        for t in range(60):
+            X = rng.normal(size=(N, 2 * H + 1)) * 10.0 ** rng.integers(-6, 3, size=(N, 2 * H + 1))
+            if t % 2:                                             # odd harmonics only
+                X[:, 0] = 0.0
+                X[:, 2:H + 1:2] = 0.0
+                X[:, H + 2::2] = 0.0
+                X[:, 0] = np.abs(X).max() * (0.0, 1e-10, 1e-14)[t % 3]
+            c0 = np.max(np.abs(X[:, 0]))
+            ck = np.hypot(X[:, 1:H + 1], X[:, H + 1:])
+            top = max(c0, np.max(ck))
+            even = max(c0, np.max(ck[:, 1::2])) if H >= 2 else c0
+            a, b = compiled.harmonic_parity(X.ravel().copy(), N, H)
+            assert abs(a - top) <= 4e-16 * top and abs(b - even) <= 4e-16 * max(even, 1e-300)
+            assert (b <= 1e-12 * a) == (even <= 1e-12 * top)
+    x = np.ones(2 * 5)
+    x[3] = np.nan
+    assert np.isnan(compiled.harmonic_parity(x, 2, 2)).all()
+
+
 def test_statistics_on_a_grid_and_checks_at_exact_detunings_do_not_depend_on_the_steps():
     # compare.on_grid, peak_of and check_by_simulation solve their states at the given detunings:
     # two continuations with different steps give the same states (to the Newton tolerance), the

@@ -52,7 +52,7 @@ import numba.np.linalg as _numba_linalg
 import numpy as np
 
 __all__ = ["hb_evaluate", "hb_newton", "hb_correct", "hb_tangent", "hill_matrices", "refine", "dlogdet", "phase",
-           "winding", "floquet_warm", "hill_coupling", "harmonic_tail"]
+           "winding", "floquet_warm", "hill_coupling", "harmonic_tail", "harmonic_parity"]
 
 # (not fastmath={"contract"}: fused multiply-adds made the Floquet kernels about 15 % faster in one
 # measured run, but the results then depend on whether the CPU has FMA, and a stored output moved
@@ -1126,6 +1126,27 @@ def harmonic_tail(x, N, H):
     if top == 0.0:
         return 0.0
     return last / top
+
+
+@_jit
+def harmonic_parity(x, N, H):
+    """(top, even) of the unknowns ``x`` (N modes, harmonics 0 … H), as ``stability._hill`` tests
+    whether a state has odd harmonics only: top the largest |c_k| of all, even the largest of
+    k = 0, 2, 4, …; |c_0| = |a_0|, |c_k| = hypot(a_k, b_k) (within a few ulps of NumPy's, and
+    only compared with 1e-12·top); NaN, both, when one is."""
+    M = 2 * H + 1
+    top = 0.0
+    even = 0.0
+    for j in range(N):
+        for q in range(H + 1):
+            c = abs(x[j * M]) if q == 0 else math.hypot(x[j * M + q], x[j * M + H + q])
+            if c != c:
+                return math.nan, math.nan
+            if c > top:
+                top = c
+            if q % 2 == 0 and c > even:
+                even = c
+    return top, even
 
 
 @_jit

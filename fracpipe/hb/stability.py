@@ -193,11 +193,14 @@ def _hill(state, kernel="numba") -> _Hill:
     w_max = float(np.sqrt(model._bounds[2]))              # (the stiffness norm, built once)
     K = max(H, int(np.ceil(w_max / w)) + 3)
     # |c_k| of every harmonic (state.harmonics, not built): the even ones all but zero -> odd
-    X = state.x.reshape(N, 2 * H + 1)
-    c0 = float(np.max(np.abs(X[:, 0])))
-    ck = np.hypot(X[:, 1:H + 1], X[:, H + 1:])           # k = 1 … H
-    top = max(c0, float(np.max(ck))) if H else c0
-    even = max(c0, float(np.max(ck[:, 1::2]))) if H >= 2 else c0
+    if kernel == "numba":
+        top, even = compiled.harmonic_parity(np.ascontiguousarray(state.x, float), N, H)
+    else:
+        X = state.x.reshape(N, 2 * H + 1)
+        c0 = float(np.max(np.abs(X[:, 0])))
+        ck = np.hypot(X[:, 1:H + 1], X[:, H + 1:])       # k = 1 … H
+        top = max(c0, float(np.max(ck))) if H else c0
+        even = max(c0, float(np.max(ck[:, 1::2]))) if H >= 2 else c0
     odd = even <= 1e-12 * max(top, 1e-300)
     if odd:
         K = 2 * ((K + 1) // 2)
@@ -545,11 +548,17 @@ def _beyn(P: _Hill, c, eps, rho, n_probe, nodes=64):
 # ---------------------------------------------------------------------- the result
 def _reported(P: _Hill, lams):
     """The exponents for the user: one per class modulo iw, |Im λ| ≤ w/2, sorted."""
-    w = P.w
-    strip = lams - 1j * w * np.round(lams.imag / w)
-    re, im = (-strip.real).tolist(), strip.imag.tolist()
-    # (np.lexsort((im, -re)) for these few roots: Python's sort is stable too, and faster)
-    return strip[sorted(range(strip.size), key=lambda i: (re[i], im[i]))]
+    # λ − iw·round(Im λ/w), in Python's complex arithmetic for these few roots: the same
+    # operations as NumPy's, bit for bit (copysign keeps NumPy's −0.0 of a round to zero), and
+    # Python's stable sort in place of np.lexsort((im, −re))
+    shift = complex(0.0, P.w)
+    strip = []
+    for lam in lams.tolist():
+        q = lam.imag / P.w
+        r = math.copysign(round(q), q) if math.isfinite(q) else q
+        strip.append(lam - shift * complex(r, 0.0))
+    strip.sort(key=lambda z: (-z.real, z.imag))
+    return np.array(strip, complex)
 
 
 def _verdict(P, lams, count, why, margin):
