@@ -142,10 +142,13 @@ class PeriodicState:
     def system(self) -> HBSystem:
         return HBSystem(self.model, self.period, self.n_harmonics)
 
-    @property
+    @cached_property
     def harmonics(self) -> np.ndarray:
-        """Complex c_k (k = 0 … H, shape (H+1, N)): ψ_j(τ) = Re Σ_k c_{kj} e^{ikΩτ/ν}."""
-        return self.system.complex_harmonics(self.x)
+        """Complex c_k (k = 0 … H, shape (H+1, N)): ψ_j(τ) = Re Σ_k c_{kj} e^{ikΩτ/ν}.  Built
+        once per state (a curve asks for it per column) and read-only."""
+        c = self.system.complex_harmonics(self.x)
+        c.setflags(write=False)
+        return c
 
     def amplitude(self, mode: int = 1, k: int = 1) -> float:
         """Amplitude a of harmonic k of the base frequency of ψ_mode, as in a·cos(kΩτ/ν − φ)."""
