@@ -30,7 +30,9 @@ Model.critical_velocities = _shifted
 
 def _nbval(copy):
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
-    return subprocess.run([sys.executable, "-m", "pytest", "-q", "book/intro.ipynb", "-p", "no:cacheprovider"],
+    # (the plugins a notebook's nbval run does not use stay out: they take 1.5 s to load)
+    quiet = ["-p", "no:cacheprovider", "-p", "no:hypothesispytest", "-p", "no:anyio", "-p", "no:benchmark"]
+    return subprocess.run([sys.executable, "-m", "pytest", "-q", "book/intro.ipynb", *quiet],
                           cwd=copy, capture_output=True, text=True, env=env, timeout=600)
 
 

@@ -16,6 +16,8 @@ path spends most of its time crossing into NumPy, dozens of times per continuati
   in F̄) and its tangent, one call each;
 * :func:`harmonic_tail` — the weight of the two highest harmonics (``solve._tail``), which the
   continuation checks at every step;
+* :func:`harmonic_parity` — the largest |c_k| of all harmonics and of the even ones, from which
+  ``stability._hill`` decides whether the state has odd harmonics only (the halved problem);
 * :func:`hill_coupling` — Hill's coupling Ĵ_{k−l} from the state (a DFT of ∂N/∂ψ at the samples);
 * :func:`hill_matrices` — T(λ) = Ĵ + blockdiag_k Q(λ + ikw) and T′(λ), with
   Q(s) = s²I + sG + C₁ + s^α C₃ and Q′(s) = 2sI + G + αs^α C₃/s (``Model._dynamic``; s^α on the
