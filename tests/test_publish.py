@@ -1,8 +1,8 @@
 """License, citation, the PDF of the book and the publishing workflow.
 
 The citation file and the workflow are validated offline against the schemas that
-check-jsonschema ships (the Citation File Format's and GitHub's workflow schema); each check
-is shown to fail on a broken copy.  The PDF is built from the stored outputs with the README's
+check-jsonschema ships (the Citation File Format's and GitHub's workflow schema; its command,
+run in this process); each check is shown to fail on a broken copy.  The PDF is built from the stored outputs with the README's
 builder and checked by text extraction (pdftotext) and image listing (pdfimages).
 """
 import os
@@ -21,9 +21,17 @@ IN_CI = os.environ.get("CI", "").lower() in ("1", "true", "yes")
 
 
 def _validate(schema, path):
-    exe = shutil.which("check-jsonschema")
-    assert exe, "check-jsonschema is in requirements.txt"
-    return subprocess.run([exe, "--builtin-schema", schema, str(path)], capture_output=True, text=True)
+    """check-jsonschema's command (in requirements.txt) on ``path``, run in this process through
+    click's test runner: the same command as ``check-jsonschema --builtin-schema SCHEMA PATH``,
+    without starting an interpreter (and importing jsonschema) for each of the four checks."""
+    from types import SimpleNamespace
+
+    import check_jsonschema
+    from click.testing import CliRunner
+    r = CliRunner().invoke(check_jsonschema.main, ["--builtin-schema", schema, str(path)])
+    if r.exception is not None and not isinstance(r.exception, SystemExit):
+        raise r.exception
+    return SimpleNamespace(returncode=r.exit_code, stdout=r.output, stderr="")
 
 
 def _readme_block(heading):
