@@ -1109,22 +1109,37 @@ def hb_tangent(Rx, Rp, xs, ps, t_prev):
 
 
 @_jit
-def harmonic_tail(x, N, H):
-    """``solve._tail`` of the unknowns ``x`` (N modes, harmonics 0 … H): the largest |c_k| of the
-    two highest harmonics (k = H − 1 and H) over the largest |c_k| of all, 0 when every one is
-    0, NaN when one is; |c_0| = |a_0|, |c_k| = hypot(a_k, b_k), as ``numpy.abs`` takes them."""
+def _largest_harmonics(x, N, H):
+    """(top, last, even) of the unknowns ``x`` (N modes, harmonics 0 … H): the largest |c_k| of
+    all harmonics, of the two highest (k = H − 1 and H) and of the even k = 0, 2, 4, …; NaN, all
+    three, when one is; |c_0| = |a_0|, |c_k| = hypot(a_k, b_k) (within a few ulps of
+    ``numpy.abs`` of the complex c_k)."""
     M = 2 * H + 1
     top = 0.0
     last = 0.0
+    even = 0.0
     for j in range(N):
         for q in range(H + 1):
             c = abs(x[j * M]) if q == 0 else math.hypot(x[j * M + q], x[j * M + H + q])
             if c != c:
-                return math.nan
+                return math.nan, math.nan, math.nan
             if c > top:
                 top = c
             if q >= H - 1 and c > last:
                 last = c
+            if q % 2 == 0 and c > even:
+                even = c
+    return top, last, even
+
+
+@_jit
+def harmonic_tail(x, N, H):
+    """``solve._tail`` of the unknowns ``x`` (N modes, harmonics 0 … H): the largest |c_k| of the
+    two highest harmonics (k = H − 1 and H) over the largest |c_k| of all, 0 when every one is
+    0, NaN when one is (:func:`_largest_harmonics`)."""
+    top, last, _ = _largest_harmonics(x, N, H)
+    if top != top:
+        return math.nan
     if top == 0.0:
         return 0.0
     return last / top
@@ -1132,22 +1147,10 @@ def harmonic_tail(x, N, H):
 
 @_jit
 def harmonic_parity(x, N, H):
-    """(top, even) of the unknowns ``x`` (N modes, harmonics 0 … H), as ``stability._hill`` tests
-    whether a state has odd harmonics only: top the largest |c_k| of all, even the largest of
-    k = 0, 2, 4, …; |c_0| = |a_0|, |c_k| = hypot(a_k, b_k) (within a few ulps of NumPy's, and
+    """(top, even) of the unknowns ``x``, as ``stability._hill`` tests whether a state has odd
+    harmonics only: the largest |c_k| of all and of the even k (:func:`_largest_harmonics`;
     only compared with 1e-12·top); NaN, both, when one is."""
-    M = 2 * H + 1
-    top = 0.0
-    even = 0.0
-    for j in range(N):
-        for q in range(H + 1):
-            c = abs(x[j * M]) if q == 0 else math.hypot(x[j * M + q], x[j * M + H + q])
-            if c != c:
-                return math.nan, math.nan
-            if c > top:
-                top = c
-            if q % 2 == 0 and c > even:
-                even = c
+    top, _, even = _largest_harmonics(x, N, H)
     return top, even
 
 
