@@ -319,7 +319,7 @@ def test_a_warm_start_carries_over_another_truncation(monkeypatch):
 def test_a_warm_start_finds_the_partner_of_two_roots_that_met(monkeypatch):
     # along the hb chapter's primary curve (F = 150) a complex pair of exponents turns into a
     # real pair between two consecutive states: both carried roots converge onto one root of
-    # the new pair.  Its partner, from the reflection about their mean, completes the roots
+    # the new pair.  Its partner, from that root's images (stability._merged), completes the roots
     # without the global search (made to fail here); verdict and exponents are the cold ones
     c = primary(Model(Params(alpha=0.3), n_modes=2)).frequency_response(150.0, (-0.4, 0.25), method="hb")
     sts = c.source.states
@@ -337,13 +337,65 @@ def test_a_warm_start_finds_the_partner_of_two_roots_that_met(monkeypatch):
         warm = hb.floquet(b, a.floquet)
         assert (warm.stable, warm.unstable) == (ref.stable, ref.unstable) and warm.stable is not None
         assert warm.exponents.size == ref.exponents.size == 4
-        # (two real roots 7e-3 apart are ill-conditioned: σ_min(T) ≈ 1e-13 at either
-        # answer still leaves them up to 1e-9 apart)
-        assert max(np.min(np.abs(ref.exponents - e)) for e in warm.exponents) < 1e-8
+        # to Newton's own tolerance, |δ| ≤ 1e-8 (1 + |λ|): two real roots 7e-3 apart are
+        # ill-conditioned, and the last step from the partner's guess leaves σ_min(T) ≈ 2e-8
+        # at one of them (3.8e-8 from the cold answer, whose σ_min is 5e-14)
+        # (λ as refined, in the strip: |λ| ≈ 6.9 here, the reported exponents are shifted by iw)
+        tol = 1e-8 * (1.0 + float(np.max(np.abs(warm._track[1]))))
+        assert max(np.min(np.abs(ref.exponents - e)) for e in warm.exponents) < tol
     # without the partner the carried roots fall one short: the global search is what is left
     monkeypatch.setattr(stability, "_merged", lambda *a: (np.zeros(0, complex), np.zeros((18, 0))))
     with pytest.raises(AssertionError, match="global search"):
         hb.floquet(pairs[0][1], pairs[0][0].floquet)
+
+
+def test_the_strip_stays_put_along_a_curve():
+    # the roots come in conjugate pairs, so the largest gap between their heights is centred on
+    # Im λ = 0 or on half the strip's height, to rounding: stability._place keeps both inside
+    # its range of c, and a continuation's strip stays where it was from state to state (at an
+    # end of the range it fell one period lower at every other state, and every root was
+    # refined twice); the carried roots are inside the new strip already
+    c = primary(Model(Params(alpha=0.3), n_modes=2)).frequency_response(150.0, (-0.4, 0.25), method="hb",
+                                                                          ds_max=1 / 40)
+    edges, moved = [], 0
+    for a, b in zip(c.source.states[:-1], c.source.states[1:]):
+        P = stability._hill(b)
+        lams = b.floquet._track[1]
+        edges.append(stability._place(P, lams) / P.height)
+        carried = a.floquet._track[1]
+        moved += int(np.any(np.floor((carried.imag - edges[-1] * P.height) / P.height) != 0))
+    assert len(edges) > 300 and np.max(np.abs(np.diff(edges))) < 0.05 and moved == 0
+
+
+def test_grid_states_carry_the_roots_through_pairs_that_meet_and_through_folds(monkeypatch):
+    # the rows of a map (bench_maps.py's HB map, alpha = 0.3): a branch continued without
+    # verdicts, its states at grid detunings 0.02 apart each warm-started from its neighbour
+    # along the branch.  Between two grid values a complex pair of exponents turns into a real
+    # pair and back (F = 29.4), and Omega moves the pair's line of symmetry by more than the
+    # pair is wide; in the bistable row (F = 138) the neighbour of the first state past a fold
+    # is the last one before it.  Only the first state of a row needs the global search, and
+    # the state just past the fold to the stable upper branch (its real pair does not converge
+    # from the saddle's); every verdict is the cold one
+    from fracpipe.hb.continuation import grid_states
+    from fracpipe.hb.curves import frequency_branch
+    model = Model(Params(alpha=0.3), n_modes=2)
+    w = float(model.omega[0])
+    Omega = [float(maps.RESONANCES["primary"].Omega(s, w)) for s in np.linspace(-0.4, 0.4, 41)]
+    search = stability._search
+    for F, searches, bistable in ((29.437764985521017, 1, 0), (138.1669549812634, 2, 2)):
+        br = frequency_branch(model, F, (-0.42, 0.5), kind="primary", mode=1, ds_max=maps.DS_MAP,
+                              stability=False)
+        ran = []
+        monkeypatch.setattr(stability, "_search", lambda *a, **k: ran.append(1) or search(*a, **k))
+        out = grid_states(br, Omega)
+        monkeypatch.undo()
+        sts = [st for here in out for st in here]
+        assert None not in sts and sum(len(here) == 3 for here in out) == bistable
+        assert len(ran) == searches
+        for st in sts:
+            cold = hb.floquet(st)
+            assert (st.floquet.stable, st.floquet.unstable) == (cold.stable, cold.unstable)
+            assert st.floquet.stable is not None
 
 
 def test_the_banded_lu_and_its_derivative():

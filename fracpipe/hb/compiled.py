@@ -644,7 +644,7 @@ def _place(lams, h):
         if g > best:
             best, i_best = g, i
     mid = y[i_best] + 0.5 * best
-    return mid - h * math.ceil(mid / h)
+    return mid - h * math.ceil((mid - 0.25 * h) / h)
 
 
 @_jit

@@ -289,6 +289,12 @@ def states_at(branch, value):
     if branch.param not in ("Omega", "F"):
         raise ValueError(f"states_at takes a branch in Omega or F, not in {branch.param!r}")
     value = checks.real(value, "value")
+    return [st for _, st in _crossings(branch, value)]
+
+
+def _crossings(branch, value):
+    """:func:`states_at`'s crossings as (position, state): the position is the index in
+    ``branch._ordered`` of the state there, or of the first of the two it was landed between."""
     sts, v, piece = branch._ordered
     tol = 1e-12 * max(1.0, abs(value))
     d = v - value
@@ -301,19 +307,19 @@ def states_at(branch, value):
     cross[:-1] = ~at[:-1] & ~at[1:] & (piece[1:] == piece[:-1]) & (d[:-1] * d[1:] < 0)
     out = []
     for i in np.flatnonzero(first | cross):
-        out.append(sts[i] if first[i] else _land(sts[i], sts[i + 1], value, branch.param))
+        out.append([int(i), sts[i] if first[i] else _land(sts[i], sts[i + 1], value, branch.param)])
     # two crossings that reached one state cannot both be trusted
     for i in range(len(out)):
         for j in range(i + 1, len(out)):
-            a, b = out[i], out[j]
+            a, b = out[i][1], out[j][1]
             if a is None or b is None:
                 continue
             H = max(a.n_harmonics, b.n_harmonics)
             big = HBSystem(a.model, a.period, H)
             xa, xb = a.system.pad(a.x, big), b.system.pad(b.x, big)
             if np.linalg.norm(xa - xb) <= 1e-7 * max(np.linalg.norm(xa), 1e-300):
-                out[i] = out[j] = None
-    return out
+                out[i][1] = out[j][1] = None
+    return [tuple(o) for o in out]
 
 
 def grid_states(branch, values) -> list:
@@ -321,10 +327,13 @@ def grid_states(branch, values) -> list:
     solved there (:func:`states_at`) with its certified Floquet verdict.
 
     A crossing whose state has no verdict yet (the branch was continued without them, or the
-    state was landed between two without) is warm-started from the same crossing at the last
-    value, as a continuation warm-starts each state from the one before; the verdict is
-    certified either way (a poor start falls back to the global search), so only the cost
-    depends on it.
+    state was landed between two without) is warm-started from its neighbour along the branch
+    among the crossings at all the values (the one before it on the same piece), as a
+    continuation warm-starts each state from the one before; the verdict is certified either
+    way (a poor start falls back to the global search), so only the cost depends on it.
+    Through a fold that neighbour is the last crossing before it, at the nearest value; taken
+    value by value instead, a crossing's index changes where the number of crossings does, and
+    the start would come from another branch.
 
     Returns
     -------
@@ -334,16 +343,27 @@ def grid_states(branch, values) -> list:
     """
     from .stability import floquet
     checks.instance(branch, "branch", Branch, "a fracpipe.hb.Branch")
+    if branch.param not in ("Omega", "F"):
+        raise ValueError(f"grid_states takes a branch in Omega or F, not in {branch.param!r}")
     values = checks.real_array(values, "values", -checks.FLOAT_LIMIT, checks.FLOAT_LIMIT, ndim=1)
-    out, prev = [], []            # the Floquet results at the last value, crossing by crossing
-    for value in values:
-        here = states_at(branch, value)
-        for c, st in enumerate(here):
-            if st is not None and "floquet" not in st.__dict__:
-                st.__dict__["floquet"] = floquet(st, prev[c] if c < len(prev) else None)
-        prev = [None if st is None else st.floquet for st in here]
-        out.append(here)
-    return out
+    found = [_crossings(branch, float(value)) for value in values]
+    _, v, piece = branch._ordered
+    # every crossing in the branch's order: by position, and between two states by the value
+    # in the direction the branch runs there
+    order = []
+    for a, here in enumerate(found):
+        for c, (i, st) in enumerate(here):
+            if st is not None:
+                run = v[i + 1] - v[i] if i + 1 < v.size and piece[i + 1] == piece[i] else 0.0
+                order.append((i, float(values[a]) * (1.0 if run >= 0 else -1.0), st))
+    order.sort(key=lambda e: (e[0], e[1]))
+    prev, prev_piece = None, -1
+    for i, _, st in order:
+        warm = prev if piece[i] == prev_piece else None
+        if "floquet" not in st.__dict__:
+            st.__dict__["floquet"] = floquet(st, warm)
+        prev, prev_piece = st.floquet, piece[i]
+    return [[st for _, st in here] for here in found]
 
 
 def _scaled_residual(prob, x, p, H):
@@ -445,7 +465,7 @@ def continue_curve(state: PeriodicState, param="Omega", stop=None, *, ds=None, d
     t = tangent(x, p0, t0)
     if np.sign(t[-1]) != sign and t[-1] != 0:
         t = -t
-    states = [prob.state(x, p0, H, state.residual)]
+    states = [prob.state(x, p0, H, state.residual, state)]      # (warm if the start has its verdict)
     values = [p0]
     folds, fold_index = [], []
     p = p0
@@ -518,7 +538,8 @@ def continue_curve(state: PeriodicState, param="Omega", stop=None, *, ds=None, d
             t = tangent(x_prev, p, t_prev)
             if float(t @ t_prev) < 0:
                 t = -t
-            states[-1] = prob.state(x_prev, p, H, _scaled_residual(prob, x_prev, p, H))
+            # (warm-started from the state it replaces: the same Ω and roots, fewer harmonics)
+            states[-1] = prob.state(x_prev, p, H, _scaled_residual(prob, x_prev, p, H), states[-1])
             continue
         jac = last_jac[0][:2] if last_jac[0] is not None and last_jac[0][2] == H else None
         t_new = tangent(x_new, p_new, t, jac)
@@ -532,7 +553,7 @@ def continue_curve(state: PeriodicState, param="Omega", stop=None, *, ds=None, d
             ds *= 0.5
             continue
         if np.sign(t_new[-1]) != np.sign(t[-1]) and t[-1] != 0:       # a fold between the two points
-            folds.append(_locate_fold(prob, correct, tangent, z, t, ds, xs, ps, H))
+            folds.append(_locate_fold(prob, correct, tangent, z, t, ds, xs, ps, H, states[-1]))
             fold_index.append(len(states) - 1)
         z, t, p = z_new, t_new, p_new
         amp = float(np.max(np.abs(x_new)))
@@ -570,9 +591,10 @@ def continue_curve(state: PeriodicState, param="Omega", stop=None, *, ds=None, d
                   fold_index=tuple(fold_index), verdicts=prob.stability)
 
 
-def _locate_fold(prob, correct, tangent, z, t, ds, xs, ps, H):
+def _locate_fold(prob, correct, tangent, z, t, ds, xs, ps, H, previous=None):
     """The state where dp/ds = 0 between z and z + ds·t: a secant search on the parameter component
-    of the tangent along the branch."""
+    of the tangent along the branch; its Floquet exponents warm-started from ``previous`` (the
+    last accepted state, at z)."""
     def at(h):
         z_h, _, rr = correct(z + h * t, t, H)
         if z_h is None:
@@ -585,7 +607,7 @@ def _locate_fold(prob, correct, tangent, z, t, ds, xs, ps, H):
     zb, tb, rb = at(b)
     if zb is None:                    # the last accepted point stands for the fold, with its own residual
         x0, p0 = z[:-1] * xs, z[-1] * ps
-        return prob.state(x0, p0, H, _scaled_residual(prob, x0, p0, H))
+        return prob.state(x0, p0, H, _scaled_residual(prob, x0, p0, H), previous)
     best = (zb, rb)
     for _ in range(40):
         if tb == ta:
@@ -601,4 +623,4 @@ def _locate_fold(prob, correct, tangent, z, t, ds, xs, ps, H):
             break
         a, ta, b, tb = b, tb, c, tc
     zf, rr = best
-    return prob.state(zf[:-1] * xs, zf[-1] * ps, H, rr)
+    return prob.state(zf[:-1] * xs, zf[-1] * ps, H, rr, previous)

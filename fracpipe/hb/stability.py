@@ -26,8 +26,9 @@ How the exponents are found (every step is checked, nothing is taken on trust)
    which makes T quadratic; the eigenvalues of each companion matrix near its height are the
    candidates, and the roots of the previous state of a continuation are candidates too.  A
    warm start (the previous roots alone) skips this search when they account for every root;
-   where two of them converge onto one (a complex pair turning into a real pair), the
-   reflection of that root about their mean is tried first as the lost partner.
+   where two of them converge onto one (a complex pair turning into a real pair, or back),
+   that root's images in the lines of symmetry of the roots are tried first as the lost
+   partner.
 3. *Refinement.* Each candidate is refined by Newton's method on the exact T(λ) (Ruhe's
    iteration on the eigenpair); only converged roots are kept, brought into S and
    de-duplicated after refinement.  The strip S is placed with its edges in the largest gap
@@ -323,8 +324,15 @@ def _distinct(lams, V, tol):
 
 
 def _place(P: _Hill, lams):
-    """The lower edge c of the strip S = [c, c + height), −height < c ≤ 0: the middle of the
-    largest gap between the roots' heights (modulo the height), so that no root sits on an edge."""
+    """The lower edge c of the strip S = [c, c + height), −3·height/4 < c ≤ height/4: the middle
+    of the largest gap between the roots' heights (modulo the height), so that no root sits on an
+    edge.
+
+    The roots of a real system come in conjugate pairs (modulo the height), so the largest gap
+    is usually centred on Im λ = 0 or on half the height, to rounding.  The range of c keeps
+    both well inside it: at an end of the range a gap centred there would put the strip at one
+    state and one period lower at the next, every root would move by a period, and each would
+    be refined twice (on the paper's two-mode primary curve that happened at 255 of 307 states)."""
     h = P.height
     if lams.size == 0:
         return -0.5 * h
@@ -332,7 +340,7 @@ def _place(P: _Hill, lams):
     gaps = np.diff(np.r_[y, y[0] + h])
     i = int(np.argmax(gaps))
     mid = float(y[i] + 0.5 * gaps[i])
-    return mid - h * np.ceil(mid / h)
+    return mid - h * np.ceil((mid - 0.25 * h) / h)
 
 
 def _into(P: _Hill, lams, V, c):
@@ -607,19 +615,33 @@ def _carried(previous, P: _Hill):
 
 def _merged(P: _Hill, start, newton_steps, tol):
     """Start points for the roots that a warm start lost: where two carried roots converge onto
-    one (a complex pair of exponents turning into a real pair between two states, each carried
-    root goes to the nearer of the new ones), the other root of the new pair is near the
-    reflection of that one about the pair's mean, λ_i + λ_j − λ*.  Returns (λ, vectors) of
-    those guesses (none when no two carried roots meet); Newton's method and the certificate
-    then decide, as for any candidate."""
+    one root λ* (a complex pair of exponents turning into a real pair between two states, or a
+    real pair into a complex one), the other root of the new pair is near one of two images
+    of λ*.  The roots are symmetric about the lines Im λ = m·height/2 (conjugate pairs, modulo
+    the height), and those lines move with the state's frequency:
+
+    * a new real pair lies on λ*'s line, its real parts about the carried pair's mean:
+      (2 Re λ̄₀ − Re λ*) + i Im λ*, λ̄₀ the mean of the two carried roots;
+    * a new complex pair is λ*'s mirror image in the nearest line: Re λ* + i(m·height − Im λ*).
+
+    (The reflection about the carried pair's mean, λ_i + λ_j − λ*, is the first of them only
+    while the lines stay where they were: at a fixed frequency.  Between the grid values of a
+    map, Ω moves them by more than the pair is wide.)  Returns (λ, vectors) of those guesses,
+    each with the vector of the second carried root (none when no two carried roots meet);
+    Newton's method and the certificate then decide, as for any candidate."""
     lams0, V0 = start
     lr, _, ok = _refine(P, lams0, V0, newton_steps)
+    half = 0.5 * P.height
     guess, cols = [], []
     for i in range(lr.size):
         for j in range(i + 1, lr.size):
             if ok[i] and ok[j] and abs(lr[i] - lr[j]) <= tol * (1.0 + abs(lr[i])):
-                guess.append(lams0[i] + lams0[j] - lr[i])
-                cols.append(j)
+                star = lr[i]
+                mean = 0.5 * (lams0[i] + lams0[j])
+                line = half * round(star.imag / half)
+                guess += [complex(2.0 * mean.real - star.real, star.imag),
+                          complex(star.real, 2.0 * line - star.imag)]
+                cols += [j, j]
     return np.array(guess, complex), np.asarray(V0)[:, cols]
 
 
