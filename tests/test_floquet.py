@@ -373,16 +373,17 @@ def test_grid_states_carry_the_roots_through_pairs_that_meet_and_through_folds(m
     # along the branch.  Between two grid values a complex pair of exponents turns into a real
     # pair and back (F = 29.4), and Omega moves the pair's line of symmetry by more than the
     # pair is wide; in the bistable row (F = 138) the neighbour of the first state past a fold
-    # is the last one before it.  Only the first state of a row needs the global search, and
-    # the state just past the fold to the stable upper branch (its real pair does not converge
-    # from the saddle's); every verdict is the cold one
+    # is the last one before it: past the fold from the saddle to the stable upper branch,
+    # neither root of the saddle's real pair converges, and the pair turned complex is the
+    # start (stability._merged).  Only the first state of a row needs the global search; every
+    # verdict is the cold one
     from fracpipe.hb.continuation import grid_states
     from fracpipe.hb.curves import frequency_branch
     model = Model(Params(alpha=0.3), n_modes=2)
     w = float(model.omega[0])
     Omega = [float(maps.RESONANCES["primary"].Omega(s, w)) for s in np.linspace(-0.4, 0.4, 41)]
     search = stability._search
-    for F, searches, bistable in ((29.437764985521017, 1, 0), (138.1669549812634, 2, 2)):
+    for F, bistable in ((29.437764985521017, 0), (138.1669549812634, 2)):
         br = frequency_branch(model, F, (-0.42, 0.5), kind="primary", mode=1, ds_max=maps.DS_MAP,
                               stability=False)
         ran = []
@@ -391,7 +392,7 @@ def test_grid_states_carry_the_roots_through_pairs_that_meet_and_through_folds(m
         monkeypatch.undo()
         sts = [st for here in out for st in here]
         assert None not in sts and sum(len(here) == 3 for here in out) == bistable
-        assert len(ran) == searches
+        assert len(ran) == 1
         for st in sts:
             cold = hb.floquet(st)
             assert (st.floquet.stable, st.floquet.unstable) == (cold.stable, cold.unstable)

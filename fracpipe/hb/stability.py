@@ -624,6 +624,10 @@ def _merged(P: _Hill, start, newton_steps, tol):
       (2 Re λ̄₀ − Re λ*) + i Im λ*, λ̄₀ the mean of the two carried roots;
     * a new complex pair is λ*'s mirror image in the nearest line: Re λ* + i(m·height − Im λ*).
 
+    Where neither root of a carried pair converges (a real pair on a line, or a complex pair
+    about one: the state moved through a fold, from a saddle to its stable neighbour), the
+    pair turned by a right angle about its mean on the nearest line, with the same spread.
+
     (The reflection about the carried pair's mean, λ_i + λ_j − λ*, is the first of them only
     while the lines stay where they were: at a fixed frequency.  Between the grid values of a
     map, Ω moves them by more than the pair is wide.)  Returns (λ, vectors) of those guesses,
@@ -642,6 +646,23 @@ def _merged(P: _Hill, start, newton_steps, tol):
                 guess += [complex(2.0 * mean.real - star.real, star.imag),
                           complex(star.real, 2.0 * line - star.imag)]
                 cols += [j, j]
+            elif not (ok[i] or ok[j]):
+                # neither converges: a real pair turned complex, or back, by more than Newton's
+                # method follows (through a fold, from a saddle to its stable neighbour): the
+                # same mean and spread, turned by a right angle about the nearest line
+                a, b = lams0[i], lams0[j]
+                same = 1e-6 * (1.0 + abs(a))
+                if abs(a.imag - b.imag) <= same:                       # a real pair
+                    m, d = 0.5 * (a.real + b.real), 0.5 * abs(a.real - b.real)
+                    line = half * round(a.imag / half)
+                    guess += [complex(m, line + d), complex(m, line - d)]
+                elif abs(a.real - b.real) <= same:                     # a complex pair
+                    m, d = 0.5 * (a.imag + b.imag), 0.5 * abs(a.imag - b.imag)
+                    line = half * round(m / half)
+                    guess += [complex(a.real + d, line), complex(a.real - d, line)]
+                else:
+                    continue
+                cols += [i, j]
     return np.array(guess, complex), np.asarray(V0)[:, cols]
 
 
