@@ -14,15 +14,20 @@ numba cache, one BLAS thread), the revisions in turn, best of ``--repeat`` round
   ``hb_curve_2mode_s`` of ``bench_hb.py``), seconds.
 
 The curves' states are computed with ``stability=False`` first (the harmonic balance alone),
-then analysed; every exponent and verdict of the two revisions must be the same to the last
-bit (a digest of them is compared).  With ``--against``, ``*_ratio`` is the other revision's
-time over this one's.  The last line is one JSON object.
+then analysed; every verdict of the two revisions must be the same, and ``identical`` says
+whether the exponents are too, to the last bit (a digest of them); where they are not,
+``exponent_change`` is the largest difference of matched exponents relative to 1 + |λ| (a
+revision that places the strip elsewhere refines other copies of the roots, whose truncations
+differ).  With ``--against``, ``*_ratio`` is the other revision's time over this one's.  The
+last line is one JSON object.
 """
 import argparse
 import json
 import pathlib
 import sys
 import tempfile
+
+import numpy as np
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
@@ -59,6 +64,8 @@ for name, c in curves.items():
     for r in res:
         digest.update(np.ascontiguousarray(r.exponents).tobytes())
         digest.update(repr((r.stable, r.unstable)).encode())
+    out[name + "_verdicts"] = [[r.stable, r.unstable] for r in res]
+    out[name + "_exponents"] = [[[z.real, z.imag] for z in np.sort_complex(r.exponents)] for r in res]
     out[name + "_us"] = best / len(states) * 1e6
     out[name + "_states"] = len(states)
 best = float("inf")
@@ -94,8 +101,18 @@ def main():
     out = {"primary_states": this["primary_states"], "superharmonic_states": this["superharmonic_states"],
            **{q: round(best["this"][q], 4 if q == "curve_s" else 1) for q in keys}}
     if args.against:
-        assert seen["against"]["digest"] == this["digest"], "the exponents or verdicts differ"
-        out.update(against=args.against, identical=True,
+        other = seen["against"]
+        change = 0.0
+        for name in ("primary", "superharmonic"):
+            assert other[name + "_verdicts"] == this[name + "_verdicts"], f"the {name} verdicts differ"
+            for a, b in zip(this[name + "_exponents"], other[name + "_exponents"]):
+                a, b = np.array(a) @ [1, 1j], np.array(b) @ [1, 1j]
+                assert a.size == b.size, f"the {name} exponents differ in number"
+                if a.size:
+                    d = np.abs(a[:, None] - b[None, :]) / (1.0 + np.abs(a[:, None]))
+                    change = max(change, float(np.max(np.min(d, axis=1))))
+        out.update(against=args.against, identical=other["digest"] == this["digest"],
+                   exponent_change=float(f"{change:.2g}"),
                    **{"against_" + q: round(best["against"][q], 4 if q == "curve_s" else 1) for q in keys},
                    **{q.rsplit("_", 1)[0] + "_ratio": round(best["against"][q] / best["this"][q], 2) for q in keys})
     print(json.dumps(out))
