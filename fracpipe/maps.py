@@ -372,8 +372,11 @@ def _crossings(branch, grid, to_param=None):
     return stable, undet
 
 
-#: continuation step of the map rows (coarser than a plotted curve: only the crossings count)
-DS_MAP = 1 / 30
+#: continuation step of the map rows (coarser than a plotted curve: only the crossings count;
+#: near a fold the amplitude's share of the arclength shortens the steps in the parameter).
+#: Halved from 1/30, the maps of bench_maps.py, of the beyond chapter and a 161 x 40 one
+#: through the onset of bistability were the same, point for point (tests/test_maps.py)
+DS_MAP = 1 / 15
 
 
 def _hb_row(row):

@@ -45,6 +45,24 @@ def test_hb_map_agrees_with_the_mms_away_from_the_boundaries():
         assert row[max(i - 1, 0):i + 2].min() != row[max(i - 1, 0):i + 2].max()
 
 
+def test_hb_map_rows_step_coarse_enough_and_fine_enough(monkeypatch):
+    # a map's rows are continued with steps of maps.DS_MAP (coarser than a plotted curve);
+    # through the onset of bistability (a cusp: the fold pair is born within a grid step) the
+    # counts are those of rows stepped four times finer, in sigma (frequency rows) and in F
+    # (force rows)
+    sig, Fs = np.linspace(-0.2, 0.1, 31), np.geomspace(60.0, 200.0, 8)
+    kw = dict(params=P, method="hb", progress=False)
+    coarse = [maps.stable_count("primary", ("sigma", sig), ("F", Fs), **kw),
+              maps.stable_count("primary", ("F", Fs), ("sigma", sig[::5]), **kw)]
+    monkeypatch.setattr(maps, "DS_MAP", maps.DS_MAP / 4)
+    fine = [maps.stable_count("primary", ("sigma", sig), ("F", Fs), **kw),
+            maps.stable_count("primary", ("F", Fs), ("sigma", sig[::5]), **kw)]
+    for c, f in zip(coarse, fine):
+        assert c.fraction(2) > 0 and c.fraction(1) > 0
+        assert np.array_equal(c.count, f.count) and np.array_equal(c.undetermined, f.undetermined)
+    assert np.array_equal(coarse[0].count[:, ::5], coarse[1].count.T)
+
+
 def test_subharmonic_existence_region_and_its_exact_stability():
     x, y = ("sigma", np.linspace(-1.0, 3.0, 9)), ("Lambda", [0.6, 1.0])
     kw = dict(params=Params(alpha=0.5, u=3.0))
