@@ -375,8 +375,8 @@ def test_grid_states_carry_the_roots_through_pairs_that_meet_and_through_folds(m
     # pair is wide; in the bistable row (F = 138) the neighbour of the first state past a fold
     # is the last one before it: past the fold from the saddle to the stable upper branch,
     # neither root of the saddle's real pair converges, and the pair turned complex is the
-    # start (stability._merged).  Only the first state of a row needs the global search; every
-    # verdict is the cold one
+    # start (stability._merged).  The first state of a row starts from the linear roots: no
+    # global search at all; every verdict is the cold one
     from fracpipe.hb.continuation import grid_states
     from fracpipe.hb.curves import frequency_branch
     model = Model(Params(alpha=0.3), n_modes=2)
@@ -392,11 +392,37 @@ def test_grid_states_carry_the_roots_through_pairs_that_meet_and_through_folds(m
         monkeypatch.undo()
         sts = [st for here in out for st in here]
         assert None not in sts and sum(len(here) == 3 for here in out) == bistable
-        assert len(ran) == 1
+        assert len(ran) == 0
         for st in sts:
             cold = hb.floquet(st)
             assert (st.floquet.stable, st.floquet.unstable) == (cold.stable, cold.unstable)
             assert st.floquet.stable is not None
+
+
+def test_a_state_with_no_nearby_one_starts_from_the_linear_roots(monkeypatch):
+    # floquet(state) without a previous result starts from the roots of det Q(s) = 0, each on
+    # its nearest harmonic (stability._linear_start); where they do not account for every
+    # root, the global search runs.  Against the global search alone (the linear start taken
+    # away): the same verdicts and roots, on the states of a primary curve from its linear
+    # start to the top of the resonance and its saddles, and on the subharmonic pair at three
+    # alpha (a Hill problem of every harmonic, a saddle)
+    c = primary(Model(Params(alpha=0.3), n_modes=2)).frequency_response(150.0, (-0.4, 0.25), method="hb")
+    sts = list(c.source.states[::25]) + [s for al in (0.3, 0.6, 0.999) for s in _pair(al)]
+    assert any(s.stable is False for s in sts) and any(s.stable for s in sts)
+    search = stability._search
+    ran = []
+    monkeypatch.setattr(stability, "_search", lambda *a, **k: ran.append(1) or search(*a, **k))
+    linear = [hb.floquet(s) for s in sts]
+    assert len(ran) < len(sts) // 2                   # the linear roots mostly suffice
+    ran.clear()
+    monkeypatch.setattr(stability, "_linear_start", lambda P: None)
+    cold = [hb.floquet(s) for s in sts]
+    assert len(ran) == len(sts)
+    for a, b in zip(linear, cold):
+        assert (a.stable, a.unstable) == (b.stable, b.unstable) and a.stable is not None
+        assert a.exponents.size == b.exponents.size
+        tol = 1e-8 * (1.0 + float(np.max(np.abs(b._track[1]))))
+        assert _match(a.exponents, b.exponents) < tol
 
 
 def test_the_banded_lu_and_its_derivative():

@@ -25,7 +25,9 @@ How the exponents are found (every step is checked, nothing is taken on trust)
 2. *Search.* The fractional term is linearised at s = i(y + kw) for several heights y across S,
    which makes T quadratic; the eigenvalues of each companion matrix near its height are the
    candidates, and the roots of the previous state of a continuation are candidates too.  A
-   warm start (the previous roots alone) skips this search when they account for every root;
+   warm start skips this search when its roots account for every root: the previous state's,
+   or for a state with no previous one the linear system's (det Q(s) = 0, each on its nearest
+   harmonic, which the coupling Ĵ moves but little on a moderate response);
    where two of them converge onto one (a complex pair turning into a real pair, or back),
    that root's images in the lines of symmetry of the roots are tried first as the lost
    partner.
@@ -613,6 +615,26 @@ def _carried(previous, P: _Hill):
     return lams, W
 
 
+def _linear_start(P: _Hill):
+    """The start for a state with no nearby result: the roots of the linear system, det Q(s) = 0
+    (the exponents of the state's Hill problem without its coupling Ĵ), each as λ = s − ikw on
+    the harmonic k nearest to it, with the null vector of Q(s) on that block; (roots, vectors),
+    or None.  Newton's method and the certificate then decide, as for a nearby state's roots:
+    where the coupling has moved the exponents too far from them, the global search runs."""
+    pairs = P.model._linear_eigenpairs
+    if pairs is None:
+        return None
+    s, v = pairs
+    N, k = P.N, P.k
+    lams = np.empty(s.size, complex)
+    V = np.zeros((k.size * N, s.size), complex)
+    for b in range(s.size):
+        q = int(np.argmin(np.abs(s[b].imag - k * P.w)))
+        lams[b] = s[b] - 1j * k[q] * P.w
+        V[q * N:(q + 1) * N, b] = v[:, b]
+    return lams, V
+
+
 def _merged(P: _Hill, start, newton_steps, tol):
     """Start points for the roots that a warm start lost: where two carried roots converge onto
     one root λ* (a complex pair of exponents turning into a real pair between two states, or a
@@ -724,6 +746,8 @@ def floquet(state, previous=None, newton_steps=30, kernel="numba") -> Floquet:
         return lams, V, c, all_ok
 
     start = _carried(previous, P)
+    if start is None:
+        start = _linear_start(P)                   # (step 2: no nearby state)
     warm = start is not None
     lams = V = c = None
     count = why = status = None

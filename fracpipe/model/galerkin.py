@@ -434,6 +434,25 @@ class Model:
         return anti + max(0.0, -float(ev[0])) + rounding
 
     @cached_property
+    def _linear_eigenpairs(self):
+        """(s, v), built once: the 2N roots s of det Q(s) = 0 (:func:`fracpipe.model.linear.eigenvalues`)
+        and their null vectors v (columns, Q(s)v ≈ 0), the start of the Floquet analysis of a
+        state with no nearby one (``stability._linear_start``); None if they cannot be found."""
+        from .linear import eigenvalues
+        try:
+            with np.errstate(all="ignore"):
+                s = eigenvalues(self)
+                Q = self._dynamic(np.asarray(s, complex))
+                v = np.linalg.svd(Q)[2][:, -1, :].conj().T          # (N, 2N)
+        except (ValueError, np.linalg.LinAlgError):
+            return None
+        if not (np.all(np.isfinite(s)) and np.all(np.isfinite(v))):
+            return None
+        s.setflags(write=False)
+        v.setflags(write=False)
+        return s, v
+
+    @cached_property
     def _hill_args(self):
         """(I, G, C1, C3, α) as the compiled Hill kernels take them (``fracpipe.hb.compiled``),
         built once: writable float copies, so that one compiled signature serves every model."""
