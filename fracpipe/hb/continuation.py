@@ -352,7 +352,7 @@ def grid_states(branch, values) -> list:
     # in the direction the branch runs there
     order = []
     for a, here in enumerate(found):
-        for c, (i, st) in enumerate(here):
+        for i, st in here:
             if st is not None:
                 run = v[i + 1] - v[i] if i + 1 < v.size and piece[i + 1] == piece[i] else 0.0
                 order.append((i, float(values[a]) * (1.0 if run >= 0 else -1.0), st))

@@ -698,7 +698,9 @@ def floquet(state, previous=None, newton_steps=30, kernel="numba") -> Floquet:
     previous : Floquet, optional
         The result of a nearby state (the previous point of a continuation): its roots are
         refined first; the global search runs when they do not account for every root the
-        certificate counts, or when they do not all converge.
+        certificate counts, or when they do not all converge.  Without one (or with one of
+        another truncation step or number of modes) the roots of the linear system are the
+        start, on the same terms.
     newton_steps : int
         Newton iterations per root.
     kernel : {"numba", "numpy"}
