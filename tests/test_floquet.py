@@ -425,6 +425,26 @@ def test_a_state_with_no_nearby_one_starts_from_the_linear_roots(monkeypatch):
         assert _match(a.exponents, b.exponents) < tol
 
 
+@pytest.mark.parametrize("supports", ["pinned-pinned", "clamped-clamped", "clamped-pinned"])
+def test_the_linear_start_gives_the_global_searchs_verdicts_on_every_support(supports, monkeypatch):
+    # the class of the test above: one, two and three modes, alpha from 0.2 to 1 (the viscous
+    # limit), a slow and a fast pipe, a weak and a strong force near the first resonance
+    n = 0
+    for alpha in (0.2, 1.0):
+        for n_modes in (1, 3):
+            for u in (0.5, 2.0):
+                m = Model(Params(alpha=alpha, u=u), n_modes=n_modes, supports=supports)
+                for F in (20.0, 400.0):
+                    st = hb.solve(m, F, float(m.omega[0]) + 0.5)
+                    with monkeypatch.context() as mp:
+                        linear = hb.floquet(st)
+                        mp.setattr(stability, "_linear_start", lambda P: None)
+                        cold = hb.floquet(st)
+                    assert (linear.stable, linear.unstable) == (cold.stable, cold.unstable)
+                    n += linear.stable is not None
+    assert n >= 12
+
+
 def test_the_banded_lu_and_its_derivative():
     # compiled._lu keeps to the band (an exact zero outside it stays one) and its factors solve
     # as LAPACK's do; compiled._lu_dlog, the LU differentiated along, gives tr(A^-1 A') on
