@@ -285,11 +285,16 @@ def states_at(branch, value):
     there with its own Floquet verdict, one per crossing of the branch (fold states in their
     places); a crossing where Newton's method fails, or two crossings that reach one state,
     give None in their places (undetermined)."""
-    checks.instance(branch, "branch", Branch, "a fracpipe.hb.Branch")
-    if branch.param not in ("Omega", "F"):
-        raise ValueError(f"states_at takes a branch in Omega or F, not in {branch.param!r}")
+    _check_branch(branch, "states_at")
     value = checks.real(value, "value")
     return [st for _, st in _crossings(branch, value)]
+
+
+def _check_branch(branch, name):
+    """A continued branch in Ω or F̄, as :func:`states_at` and :func:`grid_states` take it."""
+    checks.instance(branch, "branch", Branch, "a fracpipe.hb.Branch")
+    if branch.param not in ("Omega", "F"):
+        raise ValueError(f"{name} takes a branch in Omega or F, not in {branch.param!r}")
 
 
 def _crossings(branch, value):
@@ -342,9 +347,7 @@ def grid_states(branch, values) -> list:
         solved (see :func:`states_at`).
     """
     from .stability import floquet
-    checks.instance(branch, "branch", Branch, "a fracpipe.hb.Branch")
-    if branch.param not in ("Omega", "F"):
-        raise ValueError(f"grid_states takes a branch in Omega or F, not in {branch.param!r}")
+    _check_branch(branch, "grid_states")
     values = checks.real_array(values, "values", -checks.FLOAT_LIMIT, checks.FLOAT_LIMIT, ndim=1)
     found = [_crossings(branch, float(value)) for value in values]
     _, v, piece = branch._ordered

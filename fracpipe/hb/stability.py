@@ -658,15 +658,18 @@ def _merged(P: _Hill, start, newton_steps, tol):
     lams0, V0 = start
     lr, _, ok = _refine(P, lams0, V0, newton_steps)
     half = 0.5 * P.height
+
+    def line(y):                                     # the line of symmetry nearest to height y
+        return half * round(y / half)
+
     guess, cols = [], []
     for i in range(lr.size):
         for j in range(i + 1, lr.size):
             if ok[i] and ok[j] and abs(lr[i] - lr[j]) <= tol * (1.0 + abs(lr[i])):
                 star = lr[i]
                 mean = 0.5 * (lams0[i] + lams0[j])
-                line = half * round(star.imag / half)
                 guess += [complex(2.0 * mean.real - star.real, star.imag),
-                          complex(star.real, 2.0 * line - star.imag)]
+                          complex(star.real, 2.0 * line(star.imag) - star.imag)]
                 cols += [j, j]
             elif not (ok[i] or ok[j]):
                 # neither converges: a real pair turned complex, or back, by more than Newton's
@@ -675,13 +678,11 @@ def _merged(P: _Hill, start, newton_steps, tol):
                 a, b = lams0[i], lams0[j]
                 same = 1e-6 * (1.0 + abs(a))
                 if abs(a.imag - b.imag) <= same:                       # a real pair
-                    m, d = 0.5 * (a.real + b.real), 0.5 * abs(a.real - b.real)
-                    line = half * round(a.imag / half)
-                    guess += [complex(m, line + d), complex(m, line - d)]
+                    m, d, y = 0.5 * (a.real + b.real), 0.5 * abs(a.real - b.real), line(a.imag)
+                    guess += [complex(m, y + d), complex(m, y - d)]
                 elif abs(a.real - b.real) <= same:                     # a complex pair
-                    m, d = 0.5 * (a.imag + b.imag), 0.5 * abs(a.imag - b.imag)
-                    line = half * round(m / half)
-                    guess += [complex(a.real + d, line), complex(a.real - d, line)]
+                    y, d = line(0.5 * (a.imag + b.imag)), 0.5 * abs(a.imag - b.imag)
+                    guess += [complex(a.real + d, y), complex(a.real - d, y)]
                 else:
                     continue
                 cols += [i, j]
