@@ -89,6 +89,51 @@ def test_glue_rounds_numbers_only():
             number(1.0, bad)
 
 
+_GLUE_RECORDS = r"""
+import json, sys
+import matplotlib
+matplotlib.use("agg")
+import matplotlib.pyplot as plt
+from IPython.core.interactiveshell import InteractiveShell
+from IPython.core.pylabtools import select_figure_formats
+from IPython.utils.capture import capture_output
+shell = InteractiveShell.instance()
+select_figure_formats(shell, {"png"})
+from fracpipe.figures import prose
+fig, ax = plt.subplots(figsize=(2, 1.5))
+ax.plot([0, 1], [1, 0])
+values = [("f", 0.36969634952529473), ("i", 7), ("b", True), ("s", "text"), ("fig", fig)]
+
+def records(glue):
+    out = []
+    for display in (False, True):
+        for name, v in values:
+            with capture_output() as c:
+                glue(name, v, display=display)
+            out += [(o.data, o.metadata) for o in c.outputs]
+    return out
+
+mine = records(prose.glue)
+light = "nbformat" not in sys.modules
+import myst_nb
+theirs = records(lambda name, v, display: myst_nb.glue(name, prose.number(v) if name == "f" else v, display))
+print(json.dumps(dict(light=light, same=mine == theirs, n=len(mine),
+                      png=any("application/papermill.record/image/png" in d for d, _ in mine))))
+"""
+
+
+def test_glue_writes_myst_nbs_record_without_importing_nbformat():
+    # fracpipe.figures.prose.glue makes the record itself: myst_nb.ext.glue imports nbformat's
+    # validator (about 3 s in every chapter's kernel); the record must stay the one myst-nb reads
+    import subprocess
+    import sys
+    r = subprocess.run([sys.executable, "-c", _GLUE_RECORDS], capture_output=True, text=True, cwd=ROOT,
+                       timeout=300)
+    assert r.returncode == 0, r.stderr[-3000:]
+    out = json.loads(r.stdout.strip().splitlines()[-1])
+    assert out == dict(light=True, same=True, n=10, png=True), out
+
+
 def test_the_build_executes_one_chapter_per_task_on_the_cores_it_is_given(monkeypatch):
     # book/_ext/parallelread.py: Jupyter Book's command has no -j; the extension sets it
     import importlib.util

@@ -12,7 +12,7 @@ import numbers
 
 import numpy as np
 
-__all__ = ["DIGITS", "number", "glue"]
+__all__ = ["DIGITS", "GLUE_PREFIX", "number", "glue"]
 
 #: significant digits of a glued number
 DIGITS = 6
@@ -33,13 +33,29 @@ def number(value, digits=DIGITS):
     return float(f"{float(value):.{int(digits)}g}")
 
 
+#: the prefix of a glued value's MIME types when it is not displayed (``myst_nb.ext.glue.GLUE_PREFIX``)
+GLUE_PREFIX = "application/papermill.record/"
+
+
 def glue(name, value, display=False):
     """:func:`myst_nb.glue` with real numbers rounded by :func:`number` (figures, integers,
-    booleans and text pass unchanged)."""
+    booleans and text pass unchanged).
+
+    The record is the one ``myst_nb.glue`` writes (its display data, the MIME types prefixed by
+    :data:`GLUE_PREFIX` unless displayed, and ``metadata["scrapbook"]``: tested against it), made
+    here with IPython alone: ``myst_nb.ext.glue`` imports nbformat, whose validator imports
+    jsonschema's format checkers, and one of them (``rfc3987_syntax``) builds a grammar on import,
+    about 3 s of every chapter's kernel.
+    """
     try:
-        import myst_nb
-    except ImportError as e:                     # the book's dependency, not the package's
+        import myst_nb  # noqa: F401  (the book's dependency, not the package's; reads the record)
+    except ImportError as e:
         raise ImportError("fracpipe.figures.prose.glue needs myst-nb: pip install 'fracpipe[notebook]'") from e
+    from IPython.core.formatters import format_display_data
+    from IPython.display import display as ipy_display
     if isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_, numbers.Integral)):
         value = number(value)
-    return myst_nb.glue(name, value, display=display)
+    bundle, metadata = format_display_data(value)
+    prefix = "" if display else GLUE_PREFIX
+    metadata["scrapbook"] = dict(name=name, mime_prefix=prefix)
+    ipy_display({prefix + k: v for k, v in bundle.items()}, raw=True, metadata=metadata)
