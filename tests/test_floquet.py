@@ -425,6 +425,28 @@ def test_a_state_with_no_nearby_one_starts_from_the_linear_roots(monkeypatch):
         assert _match(a.exponents, b.exponents) < tol
 
 
+def test_equal_models_share_their_linear_roots(monkeypatch):
+    # a map builds one model per row with the same parameters: the linear roots of the linear
+    # start are found once for equal models, and a model that differs gets its own
+    from fracpipe.model import galerkin, linear
+    galerkin._linear_eigenpairs_of.cache_clear()
+    calls = []
+    found = linear.eigenvalues
+    monkeypatch.setattr(linear, "eigenvalues", lambda m: calls.append(m) or found(m))
+    p = Params(alpha=0.37, u=1.3)
+    a, b = Model(p, n_modes=2), Model(p, n_modes=2)
+    c = Model(p.replace(alpha=0.38), n_modes=2)
+    d = Model(p, n_modes=2, supports="clamped-clamped")
+    assert a._linear_eigenpairs is b._linear_eigenpairs and len(calls) == 1
+    for m in (c, d):
+        assert m._linear_eigenpairs is not a._linear_eigenpairs
+    assert len(calls) == 3
+    s, v = a._linear_eigenpairs
+    assert np.array_equal(s, found(a)) and not s.flags.writeable and not v.flags.writeable
+    Q = a.dynamic_stiffness(s)
+    assert np.max(np.abs(np.einsum("kij,jk->ik", Q, v))) < 1e-8 * a.stiffness_norm
+
+
 @pytest.mark.parametrize("supports", ["pinned-pinned", "clamped-clamped", "clamped-pinned"])
 def test_the_linear_start_gives_the_global_searchs_verdicts_on_every_support(supports, monkeypatch):
     # the class of the test above: one, two and three modes, alpha from 0.2 to 1 (the viscous

@@ -42,7 +42,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 import functools
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import numpy as np
 
@@ -435,22 +435,11 @@ class Model:
 
     @cached_property
     def _linear_eigenpairs(self):
-        """(s, v), built once: the 2N roots s of det Q(s) = 0 (:func:`fracpipe.model.linear.eigenvalues`)
-        and their null vectors v (columns, Q(s)v ≈ 0), the start of the Floquet analysis of a
-        state with no nearby one (``stability._linear_start``); None if they cannot be found."""
-        from .linear import eigenvalues
-        try:
-            with np.errstate(all="ignore"):
-                s = eigenvalues(self)
-                Q = self._dynamic(np.asarray(s, complex))
-                v = np.linalg.svd(Q)[2][:, -1, :].conj().T          # (N, 2N)
-        except (ValueError, np.linalg.LinAlgError):
-            return None
-        if not (np.all(np.isfinite(s)) and np.all(np.isfinite(v))):
-            return None
-        s.setflags(write=False)
-        v.setflags(write=False)
-        return s, v
+        """(s, v), built once for equal models (:func:`_linear_eigenpairs_of`): the 2N roots s of
+        det Q(s) = 0 (:func:`fracpipe.model.linear.eigenvalues`) and their null vectors v (columns,
+        Q(s)v ≈ 0), the start of the Floquet analysis of a state with no nearby one
+        (``stability._linear_start``); None if they cannot be found."""
+        return _linear_eigenpairs_of(self)
 
     @cached_property
     def _hill_args(self):
@@ -522,3 +511,22 @@ class Model:
 def _complex(s):
     """``s`` as a complex array if every member is a finite number of magnitude at most 1e100."""
     return checks.complex_array(s, "s")
+
+
+@lru_cache(maxsize=64)
+def _linear_eigenpairs_of(model):
+    """:attr:`Model._linear_eigenpairs`, shared by equal models (a map builds one model per row,
+    with the same parameters on every row of a force or a detuning): read-only arrays."""
+    from .linear import eigenvalues
+    try:
+        with np.errstate(all="ignore"):
+            s = eigenvalues(model)
+            Q = model._dynamic(np.asarray(s, complex))
+            v = np.linalg.svd(Q)[2][:, -1, :].conj().T          # (N, 2N)
+    except (ValueError, np.linalg.LinAlgError):
+        return None
+    if not (np.all(np.isfinite(s)) and np.all(np.isfinite(v))):
+        return None
+    s.setflags(write=False)
+    v.setflags(write=False)
+    return s, v
