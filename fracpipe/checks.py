@@ -59,6 +59,11 @@ def _bound(v) -> str:
     return show(v)
 
 
+def _text(hint):
+    """A message's hint: the text, or the text a function gives (made only when it is raised)."""
+    return hint() if callable(hint) else hint
+
+
 def _inside(v, lo, hi, lo_open, hi_open):
     ok = True
     if lo is not None:
@@ -76,17 +81,18 @@ def real(value, name, lo=None, hi=None, *, lo_open=False, hi_open=False, hint=""
     ValueError
         ``name=value must be a real number`` (booleans, strings, arrays),
         ``... must be a finite number`` (NaN, ±inf) or ``... is outside the valid range``.
+        ``hint`` (text, or a function giving it: made only for the message) ends it.
     """
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (numbers.Real, np.floating, np.integer)):
         if isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in "fiu":
             value = value.item()
         else:
-            raise ValueError(f"{name}={show(value)} must be a real number{hint}")
+            raise ValueError(f"{name}={show(value)} must be a real number{_text(hint)}")
     v = float(value)
     if not math.isfinite(v):
-        raise ValueError(f"{name}={show(v)} must be a finite number{hint}")
+        raise ValueError(f"{name}={show(v)} must be a finite number{_text(hint)}")
     if not _inside(v, lo, hi, lo_open, hi_open):
-        raise ValueError(f"{name}={show(value)} is outside the valid range {interval(lo, hi, lo_open, hi_open)}{hint}")
+        raise ValueError(f"{name}={show(value)} is outside the valid range {interval(lo, hi, lo_open, hi_open)}{_text(hint)}")
     return v
 
 
@@ -105,35 +111,43 @@ def real_array(value, name, lo=None, hi=None, *, lo_open=False, hi_open=False, s
     """A float array whose every element is finite and inside the range.
 
     ``shape`` (tuple, ``None`` entries free) or ``ndim`` constrain the shape; an empty
-    array is refused unless ``nonempty=False``.
+    array is refused unless ``nonempty=False``; ``hint`` as in :func:`real`.
     """
     if isinstance(value, (bool, np.bool_, str, bytes)):
-        raise ValueError(f"{name}={show(value)} must be a real number or an array of real numbers{hint}")
+        raise ValueError(f"{name}={show(value)} must be a real number or an array of real numbers{_text(hint)}")
     try:
         arr = np.asarray(value)
     except Exception:  # ragged sequences and the like
-        raise ValueError(f"{name}={show(value)} must be a real number or an array of real numbers{hint}") from None
+        raise ValueError(f"{name}={show(value)} must be a real number or an array of real numbers{_text(hint)}") from None
     if arr.dtype == bool or arr.dtype.kind not in "fiu":
-        raise ValueError(f"{name}={show(value)} must be a real number or an array of real numbers{hint}")
+        raise ValueError(f"{name}={show(value)} must be a real number or an array of real numbers{_text(hint)}")
     arr = arr.astype(float)
     if ndim is not None and arr.ndim != ndim:
-        raise ValueError(f"{name} must have {ndim} dimension(s), got shape {arr.shape}{hint}")
+        raise ValueError(f"{name} must have {ndim} dimension(s), got shape {arr.shape}{_text(hint)}")
     if shape is not None:
         if arr.ndim != len(shape) or any(s is not None and s != a for s, a in zip(shape, arr.shape)):
             want = "(" + ", ".join("any" if s is None else str(s) for s in shape) + ")"
-            raise ValueError(f"{name} must have shape {want}, got {arr.shape}{hint}")
+            raise ValueError(f"{name} must have shape {want}, got {arr.shape}{_text(hint)}")
     if nonempty and arr.size == 0:
-        raise ValueError(f"{name} is empty: give at least one value{hint}")
-    bad = ~np.isfinite(arr)
-    if bad.any():
-        raise ValueError(f"{name} must be finite, got {show(arr.flat[int(np.argmax(bad.ravel()))])} "
-                         f"at index {int(np.argmax(bad.ravel()))}{hint}")
+        raise ValueError(f"{name} is empty: give at least one value{_text(hint)}")
+    if arr.size == 1:                         # one value (a sweep's point): the same checks in Python
+        v = arr.item()
+        if not math.isfinite(v):
+            raise ValueError(f"{name} must be finite, got {show(arr.flat[0])} at index 0{_text(hint)}")
+        if (lo is not None or hi is not None) and not _inside(v, lo, hi, lo_open, hi_open):
+            raise ValueError(f"{name}={show(arr.flat[0])} (index 0) is outside the valid range "
+                             f"{interval(lo, hi, lo_open, hi_open)}{_text(hint)}")
+        return arr
+    finite = np.isfinite(arr)
+    if not finite.all():
+        i = int(np.argmin(finite.ravel()))
+        raise ValueError(f"{name} must be finite, got {show(arr.flat[i])} at index {i}{_text(hint)}")
     if lo is not None or hi is not None:
         inside = _inside(arr, lo, hi, lo_open, hi_open)
         if not np.all(inside):
             i = int(np.argmin(np.ravel(inside)))
             raise ValueError(f"{name}={show(arr.flat[i])} (index {i}) is outside the valid range "
-                             f"{interval(lo, hi, lo_open, hi_open)}{hint}")
+                             f"{interval(lo, hi, lo_open, hi_open)}{_text(hint)}")
     return arr
 
 

@@ -380,3 +380,38 @@ def test_shape_mismatches_name_both_arguments(call, names):
     with pytest.raises(ValueError) as e:
         call()
     assert all(n in str(e.value) for n in names), str(e.value)
+
+
+@pytest.mark.parametrize("lo_open, hi_open", [(False, False), (True, False), (False, True), (True, True)])
+def test_one_value_is_checked_as_in_an_array(lo_open, hi_open):
+    # checks.real_array takes a one-element array in Python (a sweep's point): the same answers
+    # and the same messages as the NumPy path, which a two-element array takes
+    from fracpipe import checks
+    kw = dict(lo=-1.0, hi=2.0, lo_open=lo_open, hi_open=hi_open)
+    for v in (-1.0, -0.5, 0.0, 2.0, 3.0, -7.0, np.nan, np.inf, -np.inf, 1, np.float32(0.5)):
+        def answer(arr):
+            try:
+                return checks.real_array(arr, "x", **kw, hint=" (hint)")
+            except ValueError as e:
+                return str(e)
+        one, two = answer(np.array([v])), answer(np.array([0.5, v]))
+        if isinstance(two, str):
+            assert isinstance(one, str) and one == two.replace("index 1", "index 0"), (v, one, two)
+        else:
+            assert one.dtype == float and one.shape == (1,) and one[0] == two[1], v
+    made = []
+    hint = lambda: made.append(1) or " (made)"                                   # noqa: E731
+    assert checks.real_array([0.5], "x", **kw, hint=hint)[0] == 0.5 and not made   # text only for an error
+    with pytest.raises(ValueError, match=r"x=5.0 \(index 0\) is outside the valid range .* \(made\)"):
+        checks.real_array([5.0], "x", **kw, hint=hint)
+    with pytest.raises(ValueError, match=r"x must be finite, got nan at index 0 \(made\)"):
+        checks.real_array([np.nan], "x", hint=hint)
+    assert len(made) == 2
+
+
+def test_the_returned_array_is_a_copy():
+    from fracpipe import checks
+    for a in (np.array([0.5]), np.array([0.5, 1.0])):
+        out = checks.real_array(a, "x", 0.0, 1.0)
+        out[0] = 9.0
+        assert a[0] == 0.5

@@ -56,8 +56,10 @@ class ResonanceAnalysis:
 
     def _sigma(self, sigma, array=False):
         lo = self.sigma_min
-        hint = (f" (Omega must be positive: sigma > {lo:.6g}, omega_{self.mode} = "
-                f"{self.reduction.omega_n:.6g}; beyond {SIGMA_LIMIT:g} the float range ends)")
+
+        def hint():                        # the message's text, made only when it is raised
+            return (f" (Omega must be positive: sigma > {lo:.6g}, omega_{self.mode} = "
+                    f"{self.reduction.omega_n:.6g}; beyond {SIGMA_LIMIT:g} the float range ends)")
         if array:
             return checks.real_array(sigma, "sigma", lo, SIGMA_LIMIT, lo_open=True, hint=hint)
         return checks.real(sigma, "sigma", lo, SIGMA_LIMIT, lo_open=True, hint=hint)
