@@ -47,10 +47,15 @@ def glue(name, value, display=False):
     jsonschema's format checkers, and one of them (``rfc3987_syntax``) builds a grammar on import,
     about 3 s of every chapter's kernel.
     """
+    need = "fracpipe.figures.prose.glue needs myst-nb and IPython: pip install 'fracpipe[notebook]'"
     try:
         import myst_nb  # noqa: F401  (the book's dependency, not the package's; reads the record)
     except ImportError as e:
-        raise ImportError("fracpipe.figures.prose.glue needs myst-nb: pip install 'fracpipe[notebook]'") from e
+        raise ImportError(need) from e
+    try:
+        import IPython.display  # noqa: F401  (writes the record)
+    except ImportError as e:
+        raise ImportError(need) from e
     from IPython.core.formatters import format_display_data
     from IPython.display import display as ipy_display
     if isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_, numbers.Integral)):
