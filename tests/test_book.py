@@ -115,6 +115,9 @@ def records(glue):
 
 mine = records(prose.glue)
 light = "nbformat" not in sys.modules
+# myst_nb's glue imports nbformat; jsonschema then skips the IRI format checker whose grammar
+# takes 3 s to build (the glue itself does not validate anything)
+sys.modules["rfc3987_syntax"] = None
 import myst_nb
 theirs = records(lambda name, v, display: myst_nb.glue(name, prose.number(v) if name == "f" else v, display))
 print(json.dumps(dict(light=light, same=mine == theirs, n=len(mine),
