@@ -471,7 +471,8 @@ def test_a_scan_of_phases_gives_the_state_every_start_taken_to_the_end_gives(alp
     through the raise of H and the nearest to the guess is kept, to Newton's tolerance; the
     starts dropped are those that reach an answer already found.  Among states equally near
     (the time-shifted copies of one subharmonic state) the first in the order of the phases
-    is returned, not the one that rounding happens to put nearest."""
+    is returned, not the one that rounding happens to put nearest; an answer that is such a
+    copy of one already found goes on as that one."""
     sv, H = _SV, _H_SCAN
     m = Model(Params(u=3.0, alpha=alpha), n_modes=2)
     with warnings.catch_warnings():
@@ -492,13 +493,24 @@ def test_a_scan_of_phases_gives_the_state_every_start_taken_to_the_end_gives(alp
     assert 1 <= len(kept) <= len(every)
     assert got.n_harmonics == ref.n_harmonics
     assert np.max(np.abs(got.harmonics - ref.harmonics)) <= 1e-8 * np.max(np.abs(ref.harmonics))
-    # every answer of the full scan is one of those kept, to the same tolerance
+    # every answer of the full scan is one of those kept or a time-shifted copy of one (shifted
+    # by m forcing periods: harmonic k of the base frequency Omega/3 turned by e^{2 pi i k m/3}),
+    # to the same tolerance
     finals = [sv._solve_adaptive(m, F, W, 3, c0, H, True, 1e-10, sv.HARMONIC_TOL, first)
               for c0, first in kept]
+
+    def gap(s, f, shift):
+        n = min(s.n_harmonics, f.n_harmonics) + 1
+        turn = np.exp(2j * np.pi * shift * np.arange(n) / 3)[:, None]
+        return np.max(np.abs(s.harmonics[:n] - f.harmonics[:n] * turn))
+
+    shifts = []
     for s in every:
-        assert min(np.max(np.abs(s.harmonics[:min(s.n_harmonics, f.n_harmonics) + 1]
-                                 - f.harmonics[:min(s.n_harmonics, f.n_harmonics) + 1]))
-                   for f in finals) <= 1e-6 * max(1.0, np.max(np.abs(s.harmonics)))
+        g, shift = min((gap(s, f, k), k) for f in finals for k in range(3))
+        assert g <= 1e-6 * max(1.0, np.max(np.abs(s.harmonics)))
+        shifts.append(shift)
+    if (alpha, a0) == (0.5, 8.0):
+        assert any(shifts)                               # copies were reached here, and kept once
 
 
 def test_equally_near_copies_of_a_subharmonic_state_are_decided_by_the_phases():

@@ -228,9 +228,16 @@ def _converged_at(model, F, Omega, period, starts, H, tol):
     [(start, (system, x, residual))] in the order of the starts, the first of each set of
     equal answers, and the last ConvergenceError (None if every start converged).  What
     follows from an answer (H raised until the tail is small) depends on the answer only, so
-    the starts dropped here would give the same state again, to Newton's tolerance."""
+    the starts dropped here would give the same state again, to Newton's tolerance.
+
+    An answer equal to a time-shifted copy of one kept (a period-ν state shifted by m forcing
+    periods, its harmonic k turned by e^{2πikm/ν}: the balance is unchanged by the shift) is
+    the same state: what follows from it is the copy of what follows from the kept one, with
+    the same amplitudes, and ``solve`` would return the first of them in the order of the
+    phases (``SAME_DISTANCE``), which is the one kept."""
     system = HBSystem(model, period, H)
-    kept, last = [], None
+    turns = [np.exp(2j * np.pi * m * np.arange(H + 1) / period)[:, None] for m in range(1, period)]
+    kept, copies, last = [], [], None
     for c0 in starts:
         try:
             x, rr, _ = newton(system, system.from_complex(c0), Omega, F, tol)
@@ -238,9 +245,11 @@ def _converged_at(model, F, Omega, period, starts, H, tol):
             last = e
             continue
         big = max(1.0, float(np.max(np.abs(x))))
-        if any(float(np.max(np.abs(x - y))) <= SAME_START * big for _, (_, y, _) in kept):
+        if any(float(np.max(np.abs(x - y))) <= SAME_START * big for y in copies):
             continue
         kept.append((c0, (system, x, rr)))
+        c = system.complex_harmonics(x)
+        copies += [x] + [system.from_complex(c * t) for t in turns]
     return kept, last
 
 
