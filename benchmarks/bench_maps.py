@@ -17,7 +17,8 @@ Everything is measured here, in one run, one after the other (best of ``REPEAT``
 * ``hb_sub_map_s`` and ``phase_merge_speedup``: a 6 x 6 subharmonic map over (α, Λ₁) by
   harmonic balance, serial, where each grid point switches from the harmonic state at several
   guesses and phases; the seconds, and the ratio (every phase taken through the raise of H) /
-  (phases merged where their Newton answers agree at the first H, as ``hb.solve`` does),
+  (phases merged where their Newton answers agree at the first H, or agree with a time-shifted
+  copy of one, as ``hb.solve`` does),
   alternately in one run; the two maps are checked to be identical.
 
 * ``grid_rows_speedup``: the rows of the hb chapter's error maps (ten primary curves over σ at
@@ -55,7 +56,8 @@ def _warm(_):
 def bench_phase_merge():
     """The beyond chapter's subharmonic map over (α, Λ₁) at σ = 2 (6 x 6, u = 3) by harmonic
     balance, serial, with the phases of each switching guess merged where their Newton answers
-    agree at the first H (``fracpipe.hb.solve.SAME_START``, as the package does) and with every
+    agree at the first H, or one agrees with a time-shifted copy of another
+    (``fracpipe.hb.solve.SAME_START``, as the package does), and with every
     phase taken through the raise of H (the threshold set to -1 for the run), alternately;
     the two maps must be identical.  Returns (ratio every / merged, seconds merged)."""
     import sys
