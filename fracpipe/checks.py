@@ -130,25 +130,31 @@ def real_array(value, name, lo=None, hi=None, *, lo_open=False, hi_open=False, s
             raise ValueError(f"{name} must have shape {want}, got {arr.shape}{_text(hint)}")
     if nonempty and arr.size == 0:
         raise ValueError(f"{name} is empty: give at least one value{_text(hint)}")
+    ranged = lo is not None or hi is not None
     if arr.size == 1:                         # one value (a sweep's point): the same checks in Python
         v = arr.item()
         if not math.isfinite(v):
-            raise ValueError(f"{name} must be finite, got {show(arr.flat[0])} at index 0{_text(hint)}")
-        if (lo is not None or hi is not None) and not _inside(v, lo, hi, lo_open, hi_open):
-            raise ValueError(f"{name}={show(arr.flat[0])} (index 0) is outside the valid range "
-                             f"{interval(lo, hi, lo_open, hi_open)}{_text(hint)}")
+            raise ValueError(_not_finite(name, arr, 0, hint))
+        if ranged and not _inside(v, lo, hi, lo_open, hi_open):
+            raise ValueError(_outside(name, arr, 0, lo, hi, lo_open, hi_open, hint))
         return arr
     finite = np.isfinite(arr)
     if not finite.all():
-        i = int(np.argmin(finite.ravel()))
-        raise ValueError(f"{name} must be finite, got {show(arr.flat[i])} at index {i}{_text(hint)}")
-    if lo is not None or hi is not None:
+        raise ValueError(_not_finite(name, arr, int(np.argmin(finite.ravel())), hint))
+    if ranged:
         inside = _inside(arr, lo, hi, lo_open, hi_open)
         if not np.all(inside):
-            i = int(np.argmin(np.ravel(inside)))
-            raise ValueError(f"{name}={show(arr.flat[i])} (index {i}) is outside the valid range "
-                             f"{interval(lo, hi, lo_open, hi_open)}{_text(hint)}")
+            raise ValueError(_outside(name, arr, int(np.argmin(np.ravel(inside))), lo, hi, lo_open, hi_open, hint))
     return arr
+
+
+def _not_finite(name, arr, i, hint):
+    return f"{name} must be finite, got {show(arr.flat[i])} at index {i}{_text(hint)}"
+
+
+def _outside(name, arr, i, lo, hi, lo_open, hi_open, hint):
+    return (f"{name}={show(arr.flat[i])} (index {i}) is outside the valid range "
+            f"{interval(lo, hi, lo_open, hi_open)}{_text(hint)}")
 
 
 def complex_array(value, name) -> np.ndarray:

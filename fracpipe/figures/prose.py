@@ -45,7 +45,7 @@ def glue(name, value, display=False):
     :data:`GLUE_PREFIX` unless displayed, and ``metadata["scrapbook"]``: tested against it), made
     here with IPython alone: ``myst_nb.ext.glue`` imports nbformat, whose validator imports
     jsonschema's format checkers, and one of them (``rfc3987_syntax``) builds a grammar on import,
-    about 3 s of every chapter's kernel.
+    2–3 s of every chapter's kernel.
     """
     need = "fracpipe.figures.prose.glue needs myst-nb and IPython: pip install 'fracpipe[notebook]'"
     try:

@@ -42,7 +42,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 import functools
-from functools import cached_property, lru_cache
+from functools import cached_property
 
 import numpy as np
 
@@ -513,7 +513,7 @@ def _complex(s):
     return checks.complex_array(s, "s")
 
 
-@lru_cache(maxsize=64)
+@functools.lru_cache(maxsize=64)
 def _linear_eigenpairs_of(model):
     """:attr:`Model._linear_eigenpairs`, shared by equal models (a map builds one model per row,
     with the same parameters on every row of a force or a detuning): read-only arrays."""
