@@ -76,3 +76,30 @@ def pytest_sessionstart(session):
     if kernel != ROOT:
         raise pytest.UsageError(f"a notebook kernel started in {ROOT / 'book'} would import fracpipe from "
                                 f"{kernel or err}, not from this checkout {ROOT}: nbval would test another copy")
+
+
+#: The work units (files) of a run on several workers, longest first; the rest follow in the
+#: order collected.  pytest-xdist's ``--dist loadfile`` hands whole files to the workers in the
+#: order of the collection (``--no-loadscope-reorder`` in pyproject.toml: its own order, by the
+#: number of tests in a file, started the 45 s PDF build last but one and left one worker idle
+#: for 17 s at the end).  Longest first, the two workers finish close together.  The order is by
+#: the seconds each file took in one run on the 2-core machine (2026-12-21: the PDF 44.5, the
+#: browser test 36, the image tests 31.9, beyond 29.3, hb 24.5, ...); it changes no result.
+LONGEST_FIRST = (
+    "tests/test_publish.py", "tests/test_browser.py", "tests/test_figures_images.py",
+    "book/beyond.ipynb", "book/hb.ipynb", "tests/test_cli.py", "book/superharmonic.ipynb",
+    "tests/test_bad_input.py", "tests/test_supports.py", "tests/test_floquet.py",
+    "book/subharmonic.ipynb", "tests/test_methods.py", "book/galerkin.ipynb",
+    "tests/test_maps.py", "book/verification.ipynb", "book/primary.ipynb",
+    "tests/test_checkout.py", "book/errata.ipynb", "book/conclusions.ipynb",
+    "tests/test_core.py", "book/yourpipe.ipynb", "tests/test_hb.py", "book/linear.ipynb",
+    "book/governing.ipynb", "tests/test_precompile.py",
+)
+
+
+def pytest_collection_modifyitems(session, config, items):
+    """The files of :data:`LONGEST_FIRST` first, in its order (a stable sort: the tests and
+    the cells of a notebook keep theirs)."""
+    rank = {name: i for i, name in enumerate(LONGEST_FIRST)}
+    items.sort(key=lambda item: rank.get(item.nodeid.split("::", 1)[0], len(rank)))
+

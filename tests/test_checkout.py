@@ -48,3 +48,26 @@ def test_nbval_in_a_changed_copy_tests_the_copy(tmp_path):
     changed = _nbval(copy)
     assert changed.returncode == 1, changed.stdout[-2000:]
     assert "Cell outputs differ" in changed.stdout
+
+
+def test_the_longest_files_are_handed_out_first():
+    """The workers' order (conftest.LONGEST_FIRST): every name is a file of the run, once; the
+    sort keeps the order of the tests in a file and of the files not named; and xdist is told
+    to keep it (its own reorder, by the number of tests per file, would undo it)."""
+    from types import SimpleNamespace
+
+    import tomllib
+    sys.path.insert(0, str(ROOT))
+    import conftest
+    names = conftest.LONGEST_FIRST
+    assert len(set(names)) == len(names)
+    assert all((ROOT / n).is_file() for n in names), [n for n in names if not (ROOT / n).is_file()]
+    items = [SimpleNamespace(nodeid=n) for n in
+             ("tests/test_api.py::a", "book/beyond.ipynb::Cell 0", "tests/test_api.py::b",
+              "tests/test_publish.py::x", "book/beyond.ipynb::Cell 1", "tests/test_zzz.py::c")]
+    conftest.pytest_collection_modifyitems(None, None, items)
+    assert [i.nodeid for i in items] == ["tests/test_publish.py::x", "book/beyond.ipynb::Cell 0",
+                                         "book/beyond.ipynb::Cell 1", "tests/test_api.py::a",
+                                         "tests/test_api.py::b", "tests/test_zzz.py::c"]
+    opts = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["pytest"]["ini_options"]["addopts"]
+    assert "--no-loadscope-reorder" in opts.split()
