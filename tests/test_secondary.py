@@ -352,6 +352,36 @@ def test_compiled_hard_harmonic_agrees_with_the_numpy_iterations(supports):
         modal.hard_harmonic(Q, S, f0, F=1.0, kernel="fortran")
 
 
+@pytest.mark.parametrize("supports, n", [("pinned-pinned", 2), ("pinned-pinned", 4), ("clamped-pinned", 3),
+                                         ("clamped-clamped", 2)])
+def test_compiled_secondary_terms_agree_with_the_numpy_forms(supports, n):
+    # fracpipe.mms.compiled.secondary_terms against mms.modal.secondary_terms(kernel="numpy"),
+    # the vectors of Stretching.secondary projected: the separable cubic (pinned) and the full
+    # B (clamped), on the own mode and on the gyroscopic mode (complex phi), for a batch of
+    # hard responses P and for P of another shape; on one mode, the closed forms of
+    # Eqs. (55), (60): 6c_2 L^2, c_2 L^3, 3c_2 L
+    from fracpipe.mms import modal
+    m = Model(Params(u=2.0, alpha=0.5), n_modes=n, supports=supports)
+    rng = np.random.default_rng(n)
+    P = rng.standard_normal((7, n)) + 1j * rng.standard_normal((7, n))
+    for gyroscopic in (False, True):
+        red = modal.reduce(m, 1, gyroscopic)
+        ref = modal.secondary_terms(red, m.stretching, P, kernel="numpy")
+        got = modal.secondary_terms(red, m.stretching, P)
+        for a, b in zip(got, ref):
+            assert a.shape == b.shape == (7,)
+            assert np.max(np.abs(a - b)) <= 1e-13 * np.max(np.abs(b))
+        one = modal.secondary_terms(red, m.stretching, P[:6].reshape(2, 3, n))
+        assert all(np.allclose(a.ravel(), b[:6], rtol=1e-13, atol=0) for a, b in zip(one, ref))
+    own = modal.reduce(Model(Params(), n_modes=1), 1, False)
+    S1, L = Model(Params(), n_modes=1).stretching, 0.7
+    c2 = float(Model(Params(), n_modes=1).c2[0])
+    x, s, u = modal.secondary_terms(own, S1, np.array([[L]]))
+    assert np.allclose([x[0], s[0], u[0]], [6 * c2 * L**2, c2 * L**3, 3 * c2 * L], rtol=1e-14, atol=0)
+    with pytest.raises(ValueError, match="kernel"):
+        modal.secondary_terms(own, S1, np.array([[L]]), kernel="fortran")
+
+
 def test_compiled_root_polish_is_the_numpy_recurrence_bit_for_bit():
     # slowflow._polish (the Duffing cubics' Newton polish) compiled against its NumPy reference:
     # the same Horner recurrences, so the same bits, NaN roots and zero derivatives included;

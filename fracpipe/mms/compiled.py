@@ -3,6 +3,8 @@ into NumPy for arrays of a few numbers, point after point of a parameter sweep:
 
 * :func:`hard_newton` — Newton's method on the hard-excitation harmonic Q P + C(P) = c f0
   (:func:`fracpipe.mms.modal.hard_harmonic`; ``kernel="numpy"`` there is the reference);
+* :func:`secondary_terms` — the three projected terms of the secondary resonances at every
+  member (:func:`fracpipe.mms.modal.secondary_terms`; ``kernel="numpy"`` there is the reference);
 * :func:`polish` — Newton steps on polynomials from their roots (``slowflow._polish``), the same
   Horner recurrences in the same order, so bit for bit the NumPy result.
 
@@ -16,7 +18,7 @@ import numpy as np
 
 from ..hb.compiled import _dense_solve, _jit
 
-__all__ = ["hard_newton", "polish"]
+__all__ = ["hard_newton", "polish", "secondary_terms"]
 
 
 @_jit
@@ -147,6 +149,88 @@ def hard_newton(Q, P, c, f0, kappa, B, K, separable, fixed_force, mode, tol, max
                 P[b, i] = z[i]
             c[b] = cb
     return P, c, conv, res, True
+
+
+@_jit
+def _bilinear(x, y, B):
+    """xᵀBy for complex vectors (no conjugation)."""
+    acc = 0j
+    for i in range(x.size):
+        row = 0j
+        for j in range(x.size):
+            row += B[i, j] * y[j]
+        acc += x[i] * row
+    return acc
+
+
+@_jit
+def _trilinear(x, y, w, kappa, B, out):
+    """T(x, y, w) = κ/3[(xᵀBy)Bw + (yᵀBw)Bx + (xᵀBw)By] (``Stretching.trilinear``), into ``out``."""
+    N = x.size
+    xy, yw, xw = _bilinear(x, y, B), _bilinear(y, w, B), _bilinear(x, w, B)
+    for j in range(N):
+        bx = 0j
+        by = 0j
+        bw = 0j
+        for i in range(N):
+            bx += x[i] * B[i, j]
+            by += y[i] * B[i, j]
+            bw += w[i] * B[i, j]
+        out[j] = (kappa / 3.0) * (xy * bw + yw * bx + xw * by)
+
+
+@_jit
+def secondary_terms(phi, P, kappa, B, K, separable):
+    """(x, s, u) of every row of P (``fracpipe.mms.modal.secondary_terms``, the NumPy reference):
+    φᴴ6T(φ, P, P̄), φᴴT(P, P, P) and φᴴ3T(φ̄, φ̄, P); the separable form K_jm on pinned ends."""
+    nb_, N = P.shape
+    x = np.empty(nb_, np.complex128)
+    s = np.empty(nb_, np.complex128)
+    u = np.empty(nb_, np.complex128)
+    pc = np.conj(phi)
+    X = np.empty(N, np.complex128)
+    S = np.empty(N, np.complex128)
+    U = np.empty(N, np.complex128)
+    t = np.empty(N, np.complex128)
+    for b in range(nb_):
+        p = P[b]
+        if separable:
+            for j in range(N):
+                a2 = 0j
+                fp = 0j
+                fq = 0j
+                p2 = 0j
+                c2 = 0j
+                cp = 0j
+                for m in range(N):
+                    k = K[j, m]
+                    a2 += k * (abs(p[m]) ** 2)
+                    fp += k * (phi[m] * p[m].conjugate())
+                    fq += k * (phi[m] * p[m])
+                    p2 += k * (p[m] * p[m])
+                    c2 += k * (pc[m] * pc[m])
+                    cp += k * (pc[m] * p[m])
+                X[j] = 2 * phi[j] * a2 + 2 * p[j] * fp + 2 * p[j].conjugate() * fq
+                S[j] = p[j] * p2
+                U[j] = p[j] * c2 + 2 * pc[j] * cp
+        else:
+            q = np.conj(p)
+            _trilinear(phi, p, q, kappa, B, t)
+            for j in range(N):
+                X[j] = 6.0 * t[j]
+            _trilinear(p, p, p, kappa, B, S)
+            _trilinear(pc, pc, p, kappa, B, t)
+            for j in range(N):
+                U[j] = 3.0 * t[j]
+        xb = 0j
+        sb = 0j
+        ub = 0j
+        for j in range(N):
+            xb += X[j] * pc[j]
+            sb += S[j] * pc[j]
+            ub += U[j] * pc[j]
+        x[b], s[b], u[b] = xb, sb, ub
+    return x, s, u
 
 
 @_jit

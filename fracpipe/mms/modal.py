@@ -132,8 +132,11 @@ def reduce(model: Model, mode: int, gyroscopic: bool) -> Reduction:
 def hard_operator(model: Model, Omega, modes=None):
     """Q_Ω = C_1 − Ω²I + iΩG + C_3(iΩ)^α for each Ω, shape (B, N, N) (restricted to ``modes``)."""
     Omega = np.atleast_1d(np.asarray(Omega, float))
-    idx = np.arange(model.n_modes) if modes is None else np.asarray(modes)
-    return model.dynamic_stiffness(1j * Omega)[:, idx][:, :, idx]
+    Q = model.dynamic_stiffness(1j * Omega)
+    if modes is None:
+        return Q
+    idx = np.asarray(modes)
+    return Q[:, idx][:, :, idx]
 
 
 def hard_harmonic(Q, S, f0, *, F=None, Lambda=None, mode=None, tol=1e-12, maxiter=60, kernel="numba"):
@@ -336,7 +339,7 @@ def _newton(Q, S, f0, P, c, fixed_force, mode, tol, maxiter, kernel="numba"):
     return P, c, ok, res
 
 
-def secondary_terms(red: Reduction, S: Stretching, P):
+def secondary_terms(red: Reduction, S: Stretching, P, kernel="numba"):
     r"""The hard-excitation terms of the secondary resonances of mode ``red``, for P of shape (B, N).
 
     With T the symmetric trilinear form of the cubic (:meth:`~fracpipe.model.galerkin.Stretching.trilinear`),
@@ -349,6 +352,21 @@ def secondary_terms(red: Reduction, S: Stretching, P):
     * :math:`u = \phi^H\,3T(\bar\phi, \bar\phi, P)` (the subharmonic drive, Ω = 3ω̃ + σ̃).
 
     On one mode (φ = 1, P = Λ) these are 6c_2Λ², c_2Λ³ and 3c_2Λ (Eqs. (55), (60)).
+
+    ``kernel="numba"`` (the default) computes them compiled, member after member
+    (:func:`fracpipe.mms.compiled.secondary_terms`); ``"numpy"`` is the reference below (they
+    agree to rounding; tested).
     """
+    if kernel == "numba":
+        from . import compiled
+        K = S._K if S._K is not None else np.zeros((1, 1))
+        P = np.asarray(P, complex)
+        flat = np.ascontiguousarray(P.reshape(-1, P.shape[-1]))
+        out = compiled.secondary_terms(np.ascontiguousarray(red.phi, complex), flat, float(S.kappa),
+                                       np.ascontiguousarray(S.B, float), np.ascontiguousarray(K, float),
+                                       S._K is not None)
+        return tuple(v.reshape(P.shape[:-1]) for v in out)
+    if kernel != "numpy":
+        raise ValueError(f"kernel must be 'numba' or 'numpy', got {kernel!r}")
     X, Sd, U = S.secondary(red.phi, P)
     return red.project(X), red.project(Sd), red.project(U)

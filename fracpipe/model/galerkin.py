@@ -479,11 +479,14 @@ class Model:
 
     def _fractional(self, s):
         a = self.params.alpha
+        on_axis = (s.real == 0.0) & (s.imag >= 0.0)
         with np.errstate(divide="ignore", invalid="ignore"):
-            sa = s**a
-            on_axis = (s.real == 0.0) & (s.imag >= 0.0)
-            if on_axis.any():
-                sa = np.where(on_axis, np.abs(s) ** a * np.exp(0.5j * np.pi * a), sa)
+            if on_axis.all():            # s = iω, every harmonic and hard operator: Eq. (29) alone
+                sa = np.abs(s) ** a * np.exp(0.5j * np.pi * a)
+            else:
+                sa = s**a
+                if on_axis.any():
+                    sa = np.where(on_axis, np.abs(s) ** a * np.exp(0.5j * np.pi * a), sa)
         return sa[..., None, None] * self._matrices[2]
 
     def _dynamic(self, s, derivative=False):
