@@ -94,7 +94,7 @@ def run_part(part: str) -> None:
 #: the kernels whose cache :func:`is_warm` looks for (the entry points of the parts' work)
 WATCHED = {"fracpipe.hb.compiled": ("hb_newton", "hb_correct", "hb_tangent", "hb_evaluate", "hill_coupling",
                                     "refine", "winding", "floquet_warm"),
-           "fracpipe.mms.compiled": ("hard_newton", "secondary_terms")}
+           "fracpipe.mms.compiled": ("hard_newton", "hard_solve", "secondary_terms")}
 
 
 def is_warm() -> bool:

@@ -2,7 +2,8 @@ r"""Compiled kernels (numba) of the multiple scales, where the NumPy code spends
 into NumPy for arrays of a few numbers, point after point of a parameter sweep:
 
 * :func:`hard_newton` — Newton's method on the hard-excitation harmonic Q P + C(P) = c f0
-  (:func:`fracpipe.mms.modal.hard_harmonic`; ``kernel="numpy"`` there is the reference);
+  (:func:`fracpipe.mms.modal.hard_harmonic`; ``kernel="numpy"`` there is the reference), and
+  :func:`hard_solve`, the same from the linear solution in one call;
 * :func:`secondary_terms` — the three projected terms of the secondary resonances at every
   member (:func:`fracpipe.mms.modal.secondary_terms`; ``kernel="numpy"`` there is the reference);
 * :func:`polish` — Newton steps on polynomials from their roots (``slowflow._polish``), the same
@@ -16,9 +17,9 @@ import math
 
 import numpy as np
 
-from ..hb.compiled import _dense_solve, _jit
+from ..hb.compiled import _dense_solve, _jit, _lu, _lu_solve
 
-__all__ = ["hard_newton", "polish", "secondary_terms"]
+__all__ = ["hard_newton", "hard_solve", "polish", "secondary_terms"]
 
 
 @_jit
@@ -149,6 +150,33 @@ def hard_newton(Q, P, c, f0, kappa, B, K, separable, fixed_force, mode, tol, max
                 P[b, i] = z[i]
             c[b] = cb
     return P, c, conv, res, True
+
+
+@_jit
+def hard_solve(Q, f0, amp, kappa, B, K, separable, fixed_force, mode, tol, maxiter):
+    """:func:`hard_newton` from the linear solution P = c Q⁻¹f0 of every member (c = ``amp`` at a
+    fixed force; P_mode = ``amp`` otherwise: ``fracpipe.mms.modal._linear``, there by LAPACK),
+    in one call.  Returns what :func:`hard_newton` does; ``ok`` False also when a Q is exactly
+    singular (the caller then takes the NumPy path)."""
+    nb_, N = Q.shape[0], Q.shape[1]
+    P = np.empty((nb_, N), np.complex128)
+    c = np.empty(nb_, np.complex128)
+    A = np.empty((N, N), np.complex128)
+    X = np.empty((N, 1), np.complex128)
+    piv = np.empty(N, np.int64)
+    for b in range(nb_):
+        for i in range(N):
+            for j in range(N):
+                A[i, j] = Q[b, i, j]
+            X[i, 0] = f0[i]
+        if not _lu(A, piv):
+            return P, c, np.zeros(nb_, np.bool_), np.full(nb_, np.inf), False
+        _lu_solve(A, piv, X)
+        cb = amp[b] + 0j if fixed_force else amp[b] / X[mode, 0]
+        for i in range(N):
+            P[b, i] = cb * X[i, 0]
+        c[b] = cb
+    return hard_newton(Q, P, c, f0, kappa, B, K, separable, fixed_force, mode, tol, maxiter)
 
 
 @_jit

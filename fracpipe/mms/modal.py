@@ -181,8 +181,7 @@ def hard_harmonic(Q, S, f0, *, F=None, Lambda=None, mode=None, tol=1e-12, maxite
     f0 = np.asarray(f0, float)
     fixed_force = Lambda is None
     amp = np.broadcast_to(np.asarray(F if fixed_force else Lambda, float), (B,)).copy()
-    P, c = _linear(Q, f0, amp, fixed_force, mode)
-    P, c, ok, res = _newton(Q, S, f0, P, c, fixed_force, mode, tol, maxiter, kernel)
+    P, c, ok, res = _start_and_newton(Q, S, f0, amp, fixed_force, mode, tol, maxiter, kernel)
     if not ok.all():  # continuation in the amplitude from the linear solution
         idx = np.flatnonzero(~ok)
         Qb = Q[idx]
@@ -256,6 +255,24 @@ def _smallest_state(Q, S, f0, F, tol, maxiter, n_grid=97, kernel="numba"):
                             kernel)
     ok &= found
     return Pf, ok, res
+
+
+def _start_and_newton(Q, S, f0, amp, fixed_force, mode, tol, maxiter, kernel):
+    """Newton's iterations from the linear solution (:func:`_linear`, :func:`_newton`): compiled in
+    one call (:func:`fracpipe.mms.compiled.hard_solve`) for ``kernel="numba"``, unless a Q or a
+    Jacobian is exactly singular there (then the two steps, as for ``"numpy"``)."""
+    if kernel == "numba":
+        from . import compiled
+        K = S._K if S._K is not None else np.zeros((1, 1))
+        out = compiled.hard_solve(np.ascontiguousarray(Q, complex), np.ascontiguousarray(f0, float),
+                                  np.ascontiguousarray(amp, float), float(S.kappa),
+                                  np.ascontiguousarray(S.B, float), np.ascontiguousarray(K, float),
+                                  S._K is not None, bool(fixed_force), -1 if mode is None else int(mode),
+                                  float(tol), int(maxiter))
+        if out[4]:
+            return out[:4]
+    P, c = _linear(Q, f0, amp, fixed_force, mode)
+    return _newton(Q, S, f0, P, c, fixed_force, mode, tol, maxiter, kernel)
 
 
 def _linear(Q, f0, amp, fixed_force, mode):
