@@ -257,18 +257,24 @@ def _smallest_state(Q, S, f0, F, tol, maxiter, n_grid=97, kernel="numba"):
     return Pf, ok, res
 
 
+def _cubic(S: Stretching):
+    """The stretching cubic as the compiled kernels take it: (κ, B, K, separable), K the separable
+    form on pinned ends (:attr:`~fracpipe.model.galerkin.Stretching.separable`; a placeholder
+    otherwise)."""
+    K = S._K if S._K is not None else np.zeros((1, 1))
+    return (float(S.kappa), np.ascontiguousarray(S.B, float), np.ascontiguousarray(K, float),
+            S._K is not None)
+
+
 def _start_and_newton(Q, S, f0, amp, fixed_force, mode, tol, maxiter, kernel):
     """Newton's iterations from the linear solution (:func:`_linear`, :func:`_newton`): compiled in
     one call (:func:`fracpipe.mms.compiled.hard_solve`) for ``kernel="numba"``, unless a Q or a
     Jacobian is exactly singular there (then the two steps, as for ``"numpy"``)."""
     if kernel == "numba":
         from . import compiled
-        K = S._K if S._K is not None else np.zeros((1, 1))
         out = compiled.hard_solve(np.ascontiguousarray(Q, complex), np.ascontiguousarray(f0, float),
-                                  np.ascontiguousarray(amp, float), float(S.kappa),
-                                  np.ascontiguousarray(S.B, float), np.ascontiguousarray(K, float),
-                                  S._K is not None, bool(fixed_force), -1 if mode is None else int(mode),
-                                  float(tol), int(maxiter))
+                                  np.ascontiguousarray(amp, float), *_cubic(S), bool(fixed_force),
+                                  -1 if mode is None else int(mode), float(tol), int(maxiter))
         if out[4]:
             return out[:4]
     P, c = _linear(Q, f0, amp, fixed_force, mode)
@@ -304,11 +310,9 @@ def _newton(Q, S, f0, P, c, fixed_force, mode, tol, maxiter, kernel="numba"):
     P, c = np.array(P, complex), np.array(c, complex)
     if kernel == "numba":
         from . import compiled
-        K = S._K if S._K is not None else np.zeros((N, N))
         out = compiled.hard_newton(np.ascontiguousarray(Q, complex), P, c, np.ascontiguousarray(f0, float),
-                                   float(S.kappa), np.ascontiguousarray(S.B, float),
-                                   np.ascontiguousarray(K, float), S._K is not None, bool(fixed_force),
-                                   -1 if mode is None else int(mode), float(tol), int(maxiter))
+                                   *_cubic(S), bool(fixed_force), -1 if mode is None else int(mode),
+                                   float(tol), int(maxiter))
         if out[4]:
             return out[:4]
     fmax = float(np.max(np.abs(f0)))
@@ -376,12 +380,9 @@ def secondary_terms(red: Reduction, S: Stretching, P, kernel="numba"):
     """
     if kernel == "numba":
         from . import compiled
-        K = S._K if S._K is not None else np.zeros((1, 1))
         P = np.asarray(P, complex)
         flat = np.ascontiguousarray(P.reshape(-1, P.shape[-1]))
-        out = compiled.secondary_terms(np.ascontiguousarray(red.phi, complex), flat, float(S.kappa),
-                                       np.ascontiguousarray(S.B, float), np.ascontiguousarray(K, float),
-                                       S._K is not None)
+        out = compiled.secondary_terms(np.ascontiguousarray(red.phi, complex), flat, *_cubic(S))
         return tuple(v.reshape(P.shape[:-1]) for v in out)
     if kernel != "numpy":
         raise ValueError(f"kernel must be 'numba' or 'numpy', got {kernel!r}")
