@@ -17,7 +17,10 @@ value asks for its hard response and its terms once.
   revision (``git archive``), alternately: ``figures_s``, ``against_figures_s`` and ``ratio``;
   and the same for :func:`fracpipe.figures.conclusions.local_conclusions` at 16 Sobol points
   of the beyond chapter's box (``conclusions_s_per_point``, ``against_conclusions_s_per_point``,
-  ``conclusions_ratio``), whose verdicts are checked equal.
+  ``conclusions_ratio``), whose verdicts are checked equal; and the hard response at one
+  detuning (``Convention.hard``, the superharmonic of Fig. 14's model at Λ = 1) and the slow
+  flow's coefficients built from it (``_coefficients``, its memo cleared), in µs a call:
+  ``one_detuning_hard_us``, ``one_detuning_coefficients_us`` and their ``against_`` values.
 
 The last line is one JSON object.
 """
@@ -68,6 +71,30 @@ local_conclusions(base)
 t = time.perf_counter()
 verdicts = [list(local_conclusions(p).values()) for p in points]
 print(json.dumps([(time.perf_counter() - t) / len(points), verdicts]))
+'''
+
+
+DETUNING_RUN = r'''
+import json, timeit
+import numpy as np
+from fracpipe import Model, Params, superharmonic
+from fracpipe.mms.conventions import resolve
+m = Model(Params(eps=0.005, gamma=1.0, chi=1.0, eta_bar=1.0, beta=0.7, u=2.0, alpha=0.3, xi0=0.5))
+c, Om = resolve("gyroscopic"), np.array([1.3])
+r = superharmonic(m, 1, Lambda=1.0)
+
+
+def coefficients():
+    r._memo.clear()
+    r._coefficients(np.array([0.1]))
+
+
+c.hard(m, 1, Om, Lambda=1.0)
+coefficients()
+n = 2000
+hard = min(timeit.repeat(lambda: c.hard(m, 1, Om, Lambda=1.0), number=n, repeat=3)) / n
+coef = min(timeit.repeat(coefficients, number=n, repeat=3)) / n
+print(json.dumps([1e6 * hard, 1e6 * coef]))
 '''
 
 
@@ -124,21 +151,28 @@ def main():
             code = FIGURE_RUN.format(figures=FIGURES)
             runs = {"this": fresh_runner(ROOT, code), "against": fresh_runner(tmp, code)}
             conc = {"this": fresh_runner(ROOT, CONCLUSIONS_RUN), "against": fresh_runner(tmp, CONCLUSIONS_RUN)}
+            one = {"this": fresh_runner(ROOT, DETUNING_RUN), "against": fresh_runner(tmp, DETUNING_RUN)}
             times = {k: float("inf") for k in runs}
             per_point = {k: float("inf") for k in conc}
+            detuning = {k: [float("inf")] * 2 for k in one}
             verdicts = {}
             for _ in range(args.repeat):
                 for k in runs:
                     times[k] = min(times[k], float(runs[k]()))
                     t, verdicts[k] = json.loads(conc[k]())
                     per_point[k] = min(per_point[k], t)
+                    detuning[k] = [min(a, b) for a, b in zip(detuning[k], json.loads(one[k]()))]
         assert verdicts["this"] == verdicts["against"], "local_conclusions: the verdicts differ"
         out.update(figures=list(FIGURES), figures_s=round(times["this"], 2),
                    against=args.against, against_figures_s=round(times["against"], 2),
                    ratio=round(times["against"] / times["this"], 2),
                    conclusions_s_per_point=round(per_point["this"], 3),
                    against_conclusions_s_per_point=round(per_point["against"], 3),
-                   conclusions_ratio=round(per_point["against"] / per_point["this"], 2))
+                   conclusions_ratio=round(per_point["against"] / per_point["this"], 2),
+                   one_detuning_hard_us=round(detuning["this"][0], 1),
+                   against_one_detuning_hard_us=round(detuning["against"][0], 1),
+                   one_detuning_coefficients_us=round(detuning["this"][1], 1),
+                   against_one_detuning_coefficients_us=round(detuning["against"][1], 1))
     print(json.dumps(out))
 
 
