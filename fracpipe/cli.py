@@ -96,6 +96,7 @@ def cmd_figure(ns):
         raise CLIError(f"figure: --out={out!r} must end in .png, .svg or .pdf")
     _output(out, "--out")
     given = {k: getattr(ns, k) for k in PARAM_FLAGS if getattr(ns, k) is not None}
+    Params().replace(**given)            # each value in its range, before the figures are imported
     import matplotlib
     matplotlib.use("Agg")
     from .figures import paper_figure

@@ -86,16 +86,19 @@ def test_simulate_single_frequency():
 
 def test_a_refused_argument_is_answered_before_the_heavy_parts_load():
     # the packages load their parts on first use: the arguments are checked without SciPy's
-    # root finders and integrators, numba or matplotlib (benchmarks/bench_cli.py times it)
+    # root finders and integrators, numba or matplotlib (benchmarks/bench_cli.py times it),
+    # a figure's parameters each in its range before the figures are imported
     code = ("import sys, fracpipe.cli\n"
             "assert fracpipe.cli.main(['curve', 'primary', '--F', 'nan']) == 2\n"
             "assert fracpipe.cli.main(['figure', '0']) == 2\n"
+            "assert fracpipe.cli.main(['figure', '4', '--alpha', '1.5']) == 2\n"
             "heavy = ('numba', 'scipy.optimize', 'scipy.integrate', 'scipy.special', 'matplotlib')\n"
             "print(sorted(m for m in heavy if m in sys.modules))")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr[-1000:]
     assert r.stdout.strip() == "[]", r.stdout
     assert "--F" in r.stderr and "N=0" in r.stderr
+    assert "alpha=1.5 is outside the valid range (0, 1]" in r.stderr
 
 
 def test_the_lazy_packages_give_the_same_names_in_any_import_order():
