@@ -481,12 +481,9 @@ class Model:
         a = self.params.alpha
         on_axis = (s.real == 0.0) & (s.imag >= 0.0)
         with np.errstate(divide="ignore", invalid="ignore"):
-            if on_axis.all():            # s = iω, every harmonic and hard operator: Eq. (29) alone
-                sa = np.abs(s) ** a * np.exp(0.5j * np.pi * a)
-            else:
-                sa = s**a
-                if on_axis.any():
-                    sa = np.where(on_axis, np.abs(s) ** a * np.exp(0.5j * np.pi * a), sa)
+            axis = np.abs(s) ** a * np.exp(0.5j * np.pi * a)          # s = iω: Eq. (29)
+            # every harmonic and hard operator lies on the axis: no s**a needed there
+            sa = axis if on_axis.all() else np.where(on_axis, axis, s**a)
         return sa[..., None, None] * self._matrices[2]
 
     def _dynamic(self, s, derivative=False):
