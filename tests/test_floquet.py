@@ -499,6 +499,47 @@ def test_the_banded_lu_and_its_derivative():
     assert compiled._lu_dlog(np.zeros((3, 3), complex), np.zeros((3, 3), complex), 2, 2) == (0j, False)
 
 
+def test_the_batched_integrand_is_the_per_node_one_to_the_last_bit():
+    # compiled._dlog_batch (the certificate's nodes and its corners' phases in one batch, the
+    # row updates vectorised over the nodes) against the per-node kernels it stands for
+    # (compiled.dlogdet, compiled.phase): the same bits, on the paper's Hill problem (n = 18),
+    # on a banded one (the union of the nodes' bands), over more nodes than one batch holds,
+    # and with a node where T is exactly singular (its flag down, its phase 0, the others
+    # untouched)
+    from fracpipe.hb import compiled
+    c = primary(Model(Params(alpha=0.3), n_modes=2)).frequency_response(150.0, (-0.4, 0.25), method="hb",
+                                                                        ds_max=1 / 20)
+    P = stability._hill(c.source.states[len(c.x) // 2], "numba")
+    rng = np.random.default_rng(11)
+    k, w, J, *rest = P.args
+    n, N = J.shape[0], P.N
+    i, j = np.indices((n, n))
+    banded = np.where(np.abs(i - j) <= 3, J, 0)           # a coupling of one neighbour's reach
+    known = np.array([0.1 + 0.2j, -0.3 + 1.1j])
+    z = rng.uniform(-0.5, 12.0, 3 * compiled.BATCH_MAX + 5) + 1j * rng.uniform(-1.0, 14.0, 3 * compiled.BATCH_MAX + 5)
+    z[:4] = [0.5j, 2.0j, 3.0, 5.0 - 1.0j]                  # the imaginary and real axes (s^α's own rule)
+    for args in ((k, w, J, *rest), (k, w, banded, *rest)):
+        if args[2] is banded:
+            W = np.empty((4, n, n, 3))
+            compiled._fill_batch(W, z[:3], *args)
+            assert compiled._bands_batch(W) == (3, 3)
+        g, ok, sign = compiled._dlog_batch(z, known, *args)
+        g1, ok1 = compiled.dlogdet(z, known, *args)
+        assert ok.all() and ok1 and np.array_equal(g, g1)
+        assert np.array_equal(sign, compiled.phase(z, *args))
+    # T(z0) = 0 exactly: the coupling cancels the diagonal blocks at z0
+    z0 = 0.7 + 0.9j
+    T0, _ = compiled.hill_matrices(np.array([z0]), k, w, np.zeros_like(J), *rest)
+    args = (k, w, np.ascontiguousarray(-T0[0]), *rest)
+    zz = np.r_[z[:20], z0, z[20:40]]
+    g, ok, sign = compiled._dlog_batch(zz, known, *args)
+    assert not ok[20] and sign[20] == 0 and ok.sum() == zz.size - 1
+    assert compiled.dlogdet(zz[20:21], known, *args)[1] is False and compiled.phase(zz[20:21], *args)[0] == 0
+    rest_nodes = np.r_[zz[:20], zz[21:]]
+    assert np.array_equal(np.r_[g[:20], g[21:]], compiled.dlogdet(rest_nodes, known, *args)[0])
+    assert np.array_equal(np.r_[sign[:20], sign[21:]], compiled.phase(rest_nodes, *args))
+
+
 def test_the_one_call_warm_start_is_the_step_by_step_path():
     # compiled.floquet_warm does in one call what floquet's warm path does in steps (refine,
     # place the strip, move into it, refine the moved, de-duplicate, wind, count): the same

@@ -287,6 +287,27 @@ def test_branch_peak_does_not_depend_on_where_the_continuation_stepped():
         br.peak(mode=3)
 
 
+def test_a_landed_state_shares_the_system_of_its_neighbour():
+    # a state landed between two continued ones (states_at, grid_states) is solved in the
+    # system the continuation built for the larger H of the two, not in a new one: its tables
+    # and the Hill problem's arguments are made once per branch; the state solves a new system
+    # of that H to its tolerance, and its verdict is the one a cold start certifies
+    from fracpipe.hb.residual import HBSystem
+    m = Model(Params(alpha=0.3), n_modes=2)
+    br = hb.frequency_branch(m, 150.0, (-0.4, 0.25), ds_max=1 / 20, stability=False)
+    H = np.array([s.n_harmonics for s in br.states])
+    i = int(np.flatnonzero(H[1:] != H[:-1])[0])           # a step where H changes
+    a, b = br.states[i], br.states[i + 1]
+    (st,) = hb.states_at(br, 0.5 * (a.Omega + b.Omega))
+    big = a if a.n_harmonics > b.n_harmonics else b
+    assert st.n_harmonics == big.n_harmonics and st.system is big.system
+    fresh = HBSystem(m, 1, st.n_harmonics)
+    r = fresh.residual(st.x, st.Omega, st.F)
+    assert np.max(np.abs(r)) <= 1e-10 * fresh.scale(st.x, st.Omega, st.F)
+    cold = hb.floquet(hb.PeriodicState(m, st.F, st.Omega, 1, st.x, st.n_harmonics, st.residual))
+    assert (st.stable, st.floquet.unstable) == (cold.stable, cold.unstable)
+
+
 @pytest.mark.parametrize("n_modes, period, H, supports", [(1, 1, 7, "pinned-pinned"), (2, 1, 9, "pinned-pinned"),
                                                         (2, 3, 11, "pinned-pinned"), (3, 1, 8, "clamped-pinned")])
 def test_compiled_residual_agrees_with_the_numpy_reference(n_modes, period, H, supports):

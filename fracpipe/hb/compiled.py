@@ -28,6 +28,11 @@ path spends most of its time crossing into NumPy, dozens of times per continuati
   T (banded when there are many more harmonics than the coupling Ĵ spans: the secondary
   resonances, several modes);
 * :func:`winding` — the certificate's adaptive quadrature and phase count (``stability._winding``);
+  where a level of the quadrature has at least :data:`BATCH_MIN` nodes (the first level of the
+  rectangle: 4 × 7, with its corners' phases), they are factorised together
+  (:func:`_dlog_batch`): the same operations on each node as alone, so the same bits, but the
+  row updates vectorised over the nodes (1.35x on a warm-started Floquet analysis of the hb
+  chapter's primary curve, n = 18, measured side by side);
 * :func:`floquet_warm` — the whole warm-started analysis of a continuation step in one call
   (refinement, strip, winding and count, as ``stability.floquet`` does them in steps);
 * :func:`phase` — the sign of det T (``numpy.linalg.slogdet``).
@@ -455,6 +460,202 @@ def _dlog_one(W, z, known, k, w, J, I, G, C1, C3, alpha):
     return g, True
 
 
+#: the certificate's nodes go through the batched kernels (:func:`_dlog_batch`) when there are
+#: at least this many of them (measured side by side on the Hill matrices of the hb chapter's
+#: primary curve, n = 18: 4.7 against 8.5 µs a node at 28 nodes, 10-12 against 8 µs below 24,
+#: where the compiler's vector loop over the nodes does not pay) …
+BATCH_MIN = 24
+#: … at most this many at once (a batch is 4n²B doubles) …
+BATCH_MAX = 64
+#: … and on Hill problems of at most this many unknowns (32 nodes side by side, per node:
+#: 1.5-2.0x faster from n = 18 to 50, 1.4x at 62, on random couplings; larger problems take
+#: the NumPy path unless banded, :data:`stability.COMPILED_MAX_N`)
+BATCH_MAX_N = 64
+
+
+@_jit
+def _fill_batch(W, z, k, w, J, I, G, C1, C3, alpha):
+    """T(z_b) and T′(z_b) split into real and imaginary parts, W[0 … 3, :, :, b] (shape
+    (4, n, n, B)): the entries :func:`_dlog_one` writes, the node last."""
+    n = J.shape[0]
+    N = I.shape[0]
+    B = z.size
+    for i in range(n):
+        for j in range(n):
+            jr = J[i, j].real
+            ji = J[i, j].imag
+            for b in range(B):
+                W[0, i, j, b] = jr
+                W[1, i, j, b] = ji
+                W[2, i, j, b] = 0.0
+                W[3, i, j, b] = 0.0
+    for b in range(B):
+        for q in range(k.size):
+            s = z[b] + 1j * k[q] * w
+            sa = _power(s, alpha)
+            o = q * N
+            for i in range(N):
+                for j in range(N):
+                    frac = sa * C3[i, j]
+                    t = complex(W[0, o + i, o + j, b], W[1, o + i, o + j, b]) + (s * s * I[i, j] + s * G[i, j] + C1[i, j] + frac)
+                    W[0, o + i, o + j, b] = t.real
+                    W[1, o + i, o + j, b] = t.imag
+                    q_frac = alpha * frac / s if s != 0 else complex(math.nan, math.nan)
+                    d = 2.0 * s * I[i, j] + G[i, j] + q_frac
+                    W[2, o + i, o + j, b] = d.real
+                    W[3, o + i, o + j, b] = d.imag
+
+
+@_jit
+def _bands_batch(W):
+    """(lower, upper) bandwidths of the union of the B matrices W[0, :, :, b] + iW[1, :, :, b]
+    (:func:`_bands_split` of each, the largest)."""
+    n = W.shape[1]
+    B = W.shape[3]
+    lo = 0
+    for d in range(n - 1, 0, -1):
+        hit = False
+        for j in range(n - d):
+            for b in range(B):
+                if W[0, j + d, j, b] != 0 or W[1, j + d, j, b] != 0:
+                    hit = True
+                    break
+            if hit:
+                break
+        if hit:
+            lo = d
+            break
+    up = 0
+    for d in range(n - 1, 0, -1):
+        hit = False
+        for j in range(n - d):
+            for b in range(B):
+                if W[0, j, j + d, b] != 0 or W[1, j, j + d, b] != 0:
+                    hit = True
+                    break
+            if hit:
+                break
+        if hit:
+            up = d
+            break
+    return lo, up
+
+
+@_jit
+def _lu_dlog_batch(W, lo, up, g, ok, sign):
+    """:func:`_lu_dlog_split` of the B matrices of W (shape (4, n, n, B), the node last), all at
+    once: for each b the same operations in the same order as on that matrix alone (its own
+    pivots), so the same g[b] to the last bit, but the row updates run over the nodes, a loop
+    the compiler vectorises whatever n is.  ``lo``, ``up``: bandwidths that hold every matrix
+    (:func:`_bands_batch`; the entries a matrix has outside its own band are exact zeros, which
+    change nothing but possibly the sign of a zero).  ``ok[b]`` False if a pivot of matrix b is
+    exactly zero (its g[b] is then meaningless); ``sign[b]`` exp(i arg det) of matrix b, as
+    :func:`_phase_one` takes it from the same pivots (0 where singular)."""
+    n = W.shape[1]
+    B = W.shape[3]
+    Ar, Ai, dAr, dAi = W[0], W[1], W[2], W[3]
+    ivr = np.empty(B)
+    ivi = np.empty(B)
+    dpr = np.empty(B)
+    dpi = np.empty(B)
+    fr = np.empty(B)
+    fi = np.empty(B)
+    dfr = np.empty(B)
+    dfi = np.empty(B)
+    for b in range(B):
+        g[b] = 0j
+        ok[b] = True
+        sign[b] = 1.0 + 0j
+    for j in range(n):
+        hi = min(n, j + lo + 1)
+        ce = min(n, j + lo + up + 1)
+        for b in range(B):
+            p = j                                  # the pivot: the first of the largest |Re| + |Im|
+            best = abs(Ar[j, j, b]) + abs(Ai[j, j, b])
+            for i in range(j + 1, hi):
+                v = abs(Ar[i, j, b]) + abs(Ai[i, j, b])
+                if v > best:
+                    best, p = v, i
+            if best == 0.0 or not ok[b]:
+                ok[b] = False
+                sign[b] = 0j
+                ivr[b] = 0.0
+                ivi[b] = 0.0
+                dpr[b] = 0.0
+                dpi[b] = 0.0
+                continue
+            if p != j:
+                sign[b] = -sign[b]
+                for c in range(j, ce):
+                    Ar[j, c, b], Ar[p, c, b] = Ar[p, c, b], Ar[j, c, b]
+                    Ai[j, c, b], Ai[p, c, b] = Ai[p, c, b], Ai[j, c, b]
+                    dAr[j, c, b], dAr[p, c, b] = dAr[p, c, b], dAr[j, c, b]
+                    dAi[j, c, b], dAi[p, c, b] = dAi[p, c, b], dAi[j, c, b]
+            d = complex(Ar[j, j, b], Ai[j, j, b])
+            sign[b] *= d / abs(d)
+            inv = 1.0 / d
+            dpiv = complex(dAr[j, j, b], dAi[j, j, b])
+            g[b] += dpiv * inv
+            ivr[b] = inv.real
+            ivi[b] = inv.imag
+            dpr[b] = dpiv.real
+            dpi[b] = dpiv.imag
+        o = j + 1
+        m = ce - o
+        for i in range(j + 1, hi):
+            for b in range(B):                     # f = A_ij / A_jj, f′ = (A′_ij − f A′_jj) / A_jj
+                xr = Ar[i, j, b]
+                xi = Ai[i, j, b]
+                f_r = xr * ivr[b] - xi * ivi[b]
+                f_i = xr * ivi[b] + xi * ivr[b]
+                yr = dAr[i, j, b] - (f_r * dpr[b] - f_i * dpi[b])
+                yi = dAi[i, j, b] - (f_r * dpi[b] + f_i * dpr[b])
+                fr[b] = f_r
+                fi[b] = f_i
+                dfr[b] = yr * ivr[b] - yi * ivi[b]
+                dfi[b] = yr * ivi[b] + yi * ivr[b]
+            for c in range(m):                     # A_i −= f A_j,  A′_i −= f′ A_j + f A′_j
+                for b in range(B):
+                    ar, ai = Ar[j, o + c, b], Ai[j, o + c, b]
+                    dar, dai = dAr[j, o + c, b], dAi[j, o + c, b]
+                    Ar[i, o + c, b] -= fr[b] * ar - fi[b] * ai
+                    Ai[i, o + c, b] -= fr[b] * ai + fi[b] * ar
+                    dAr[i, o + c, b] -= (dfr[b] * ar - dfi[b] * ai) + (fr[b] * dar - fi[b] * dai)
+                    dAi[i, o + c, b] -= (dfr[b] * ai + dfi[b] * ar) + (fr[b] * dai + fi[b] * dar)
+
+
+@_jit
+def _dlog_batch(z, known, k, w, J, I, G, C1, C3, alpha):
+    """:func:`_dlog_one` at every node of ``z`` and exp(i arg det T) there (:func:`_phase_one`),
+    in batches of at most :data:`BATCH_MAX` (:func:`_lu_dlog_batch`): (g, ok, sign), the same
+    values to the last bit."""
+    n = J.shape[0]
+    M = z.size
+    g = np.empty(M, np.complex128)
+    ok = np.empty(M, np.bool_)
+    sign = np.empty(M, np.complex128)
+    for s0 in range(0, M, BATCH_MAX):
+        B = min(BATCH_MAX, M - s0)
+        zb = np.empty(B, np.complex128)
+        for b in range(B):
+            zb[b] = z[s0 + b]
+        W = np.empty((4, n, n, B))
+        _fill_batch(W, zb, k, w, J, I, G, C1, C3, alpha)
+        lo, up = _bands_batch(W)
+        gb = np.empty(B, np.complex128)
+        okb = np.empty(B, np.bool_)
+        sb = np.empty(B, np.complex128)
+        _lu_dlog_batch(W, lo, up, gb, okb, sb)
+        for b in range(B):
+            v = gb[b]
+            for j in range(known.size):
+                v -= 1.0 / (zb[b] - known[j])
+            g[s0 + b] = v
+            ok[s0 + b] = okb[b]
+            sign[s0 + b] = sb[b]
+    return g, ok, sign
+
+
 @_jit
 def dlogdet(z, known, k, w, J, I, G, C1, C3, alpha):
     """tr(T(z)⁻¹T′(z)) − Σ_j 1/(z − λ_j) for each node z; (values, ok), ``ok`` False if a T was
@@ -510,17 +711,54 @@ def winding(za, zb, known, tol, max_levels, max_bad, gx, gwk, gwg, k, w, J, I, G
     acc_b = np.empty(0, np.complex128)
     acc_i = np.empty(0, np.complex128)
     left = a.size
-    for _ in range(max_levels):
+    # the phases at the first level's ends, computed with its nodes when they go in one batch
+    seed_z = np.empty(2 * a.size, np.complex128)
+    seed_v = np.empty(2 * a.size, np.complex128)
+    n_seed = 0
+    gs = np.empty(0, np.complex128)
+    oks = np.empty(0, np.bool_)
+    for level in range(max_levels):
         m = a.size
         Ik = np.empty(m, np.complex128)
         ok = np.empty(m, np.bool_)
+        batched = n <= BATCH_MAX_N and m * ng >= BATCH_MIN
+        if batched:
+            n_ends = 0
+            lvl_ends = np.empty(2 * m if level == 0 else 0, np.complex128)
+            if level == 0:
+                for sgm in range(m):
+                    for zq in (a[sgm], b[sgm]):
+                        new_end = True
+                        for u in range(n_ends):
+                            if lvl_ends[u] == zq:
+                                new_end = False
+                                break
+                        if new_end:
+                            lvl_ends[n_ends] = zq
+                            n_ends += 1
+            zs = np.empty(m * ng + n_ends, np.complex128)
+            for sgm in range(m):
+                mid = 0.5 * (a[sgm] + b[sgm])
+                half = 0.5 * (b[sgm] - a[sgm])
+                for q in range(ng):
+                    zs[sgm * ng + q] = mid + half * gx[q]
+            for u in range(n_ends):
+                zs[m * ng + u] = lvl_ends[u]
+            gs, oks, signs = _dlog_batch(zs, known, k, w, J, I, G, C1, C3, alpha)
+            for u in range(n_ends):
+                seed_z[u] = lvl_ends[u]
+                seed_v[u] = signs[m * ng + u]
+            n_seed = n_ends
         for sgm in range(m):
             mid = 0.5 * (a[sgm] + b[sgm])
             half = 0.5 * (b[sgm] - a[sgm])
             sk = 0j
             sg = 0j
             for q in range(ng):
-                gq, ok_q = _dlog_one(W, mid + half * gx[q], known, k, w, J, I, G, C1, C3, alpha)
+                if batched:
+                    gq, ok_q = gs[sgm * ng + q], oks[sgm * ng + q]
+                else:
+                    gq, ok_q = _dlog_one(W, mid + half * gx[q], known, k, w, J, I, G, C1, C3, alpha)
                 if not ok_q:
                     return 1, 0.0, 0.0
                 sk += gwk[q] * gq
@@ -579,12 +817,19 @@ def winding(za, zb, known, tol, max_levels, max_bad, gx, gwk, gwg, k, w, J, I, G
         for e in range(2):
             zq = ends[e]
             hit = -1
-            if share:
+            seeded = -1
+            for u in range(n_seed):
+                if seed_z[u] == zq:
+                    seeded = u
+                    break
+            if share and seeded < 0:
                 for u in range(npts):
                     if pts[u] == zq:
                         hit = u
                         break
-            if hit >= 0:
+            if seeded >= 0:
+                pe[e] = seed_v[seeded]
+            elif hit >= 0:
                 pe[e] = vals[hit]
             else:
                 pe[e] = _phase_one(T, W, piv, zq, k, w, J, I, G, C1, C3, alpha)

@@ -260,8 +260,12 @@ def _land(a: PeriodicState, b: PeriodicState, value, param="Omega", stability=Tr
     lands farther from the interpolation than the two states are apart."""
     from .stability import floquet
     Ha = max(a.n_harmonics, b.n_harmonics)
-    big = HBSystem(a.model, a.period, Ha)
-    xa, xb = a.system.pad(a.x, big), b.system.pad(b.x, big)
+    # the system of the state that has the larger H, as the continuation built it (its tables
+    # and the Hill problem's arguments computed once), or a new one (the same numbers either way)
+    big = next((s.system for s in (a, b) if s.n_harmonics == Ha and s.system.kernel == "numba"), None)
+    if big is None:
+        big = HBSystem(a.model, a.period, Ha)
+    xa, xb = [s.x if s.system is big else s.system.pad(s.x, big) for s in (a, b)]
     pa, pb = _param_of(a, param), _param_of(b, param)
     frac = float(np.clip((value - pa) / (pb - pa), 0.0, 1.0)) if pb != pa else 0.5
     x0 = xa + frac * (xb - xa)
@@ -273,6 +277,7 @@ def _land(a: PeriodicState, b: PeriodicState, value, param="Omega", stability=Tr
     if np.linalg.norm(x - x0) > max(np.linalg.norm(xb - xa), 1e-12 * np.linalg.norm(x0)):
         return None
     st = PeriodicState(a.model, float(F), float(Omega), a.period, x, Ha, float(rr))
+    st.__dict__["system"] = big
     near = a if frac <= 0.5 else b
     if stability and "floquet" in near.__dict__:   # the branch has its verdicts: this state gets its own
         warm = near.__dict__["floquet"]            # (floquet carries it over another truncation)

@@ -36,8 +36,10 @@ How the exponents are found (every step is checked, nothing is taken on trust)
    de-duplicated after refinement.  The strip S is placed with its edges in the largest gap
    between the roots, so that no root is cut in two by it.
 4. *Certificate.* The number of roots of det T(λ) with Re λ > ε in S is counted independently
-   by the argument principle: the winding of det T around the rectangle [ε, ρ] × S, sampled
-   adaptively until the phase moves by less than π/4 between samples.  ρ is a proven bound:
+   by the argument principle: the winding of det T around the rectangle [ε, ρ] × S, d log det T
+   integrated by adaptive Gauss–Kronrod (3, 7) quadrature (a segment halved until its two
+   estimates agree), each segment's phase change then taken exactly from det T at its ends
+   (the quadrature only picks the multiple of 2π).  ρ is a proven bound:
    for Re λ ≥ ρ, σ_min(Q(s_k)) > ‖Ĵ‖ for every k, so T(λ) is invertible there.  No branch cut
    of s^α crosses Re λ > 0.  When the count exceeds the roots found, a contour-integral search
    (Beyn's method on the same rectangle) looks for the missing ones and the count is redone.
