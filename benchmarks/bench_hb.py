@@ -21,6 +21,11 @@ Everything is measured here, in one process, one after the other; nothing is ext
   unknowns in a strip of height ≈ 2, where the certificate's rectangle is long and thin), per
   state, and the ratio (right edge ρ as before the stiffness left its bound) / (ρ as now),
   alternately in one run, best of 3; the verdicts are checked to be the same.
+* ``certificate_batch_speedup``: the certificate's first level at every state of that curve
+  (its rectangle's 28 Gauss–Kronrod nodes, d log det T at each, and the phase of det T at its
+  4 corners), node by node (``compiled.dlogdet``, ``compiled.phase``) / in one batch
+  (``compiled._dlog_batch``, what ``compiled.winding`` does since 2026-12-21), alternately in
+  one run, best of 3; the values are checked to be the same to the last bit.
 * ``residual_kernel_speedup``: the residual, its Jacobian and ∂R/∂Ω at every state of that
   curve (what one corrector iteration of the continuation in Ω evaluates), NumPy reference /
   compiled kernel (``fracpipe.hb.compiled.hb_evaluate``), alternately in one run, best of 3.
@@ -107,6 +112,45 @@ def bench_floquet(curve):
     print(f"Floquet analysis of the {len(states)} states: compiled kernels {times['numba']:.3f} s, "
           f"NumPy reference {times['numpy']:.3f} s", flush=True)
     return times["numba"] / len(states) * 1e6, times["numpy"] / times["numba"]
+
+
+def bench_certificate_batch(curve):
+    """The certificate's first level (28 nodes and 4 corners) at every state of ``curve``, node
+    by node and in one batch, alternately; the values must be the same bits."""
+    from fracpipe.hb import compiled, stability
+    cases = []
+    for st in curve.source.states:
+        P = stability._hill(st)
+        f = st.floquet
+        lams = f._track[1]
+        c = stability._place(P, lams)
+        rho = stability._rho(P)
+        eps = 0.5 * stability.MARGIN * (1.0 + P.w)
+        corners = stability._corners(c, P.height, eps, rho)
+        za, zb = corners, np.roll(corners, -1)
+        mid, half = 0.5 * (za + zb), 0.5 * (zb - za)
+        nodes = (mid[:, None] + half[:, None] * stability._GK_X[None]).ravel()
+        h = P.height
+        known = np.r_[lams, lams + 1j * h, lams - 1j * h]
+        cases.append((nodes, corners, known, P.args))
+    out = {}
+
+    def run(way):
+        res = []
+        for nodes, corners, known, args in cases:
+            if way == "nodes":
+                g, _ = compiled.dlogdet(nodes, known, *args)
+                res.append((g, compiled.phase(corners, *args)))
+            else:
+                g, _, sign = compiled._dlog_batch(np.r_[nodes, corners], known, *args)
+                res.append((g[:nodes.size], sign[nodes.size:]))
+        out[way] = res
+
+    times = alternately(run, ("nodes", "batch"))
+    assert all(np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1]) for a, b in zip(out["nodes"], out["batch"]))
+    print(f"certificate's first level at the {len(cases)} states: node by node {times['nodes'] * 1e3:.1f} ms, "
+          f"in one batch {times['batch'] * 1e3:.1f} ms (the same bits)", flush=True)
+    return times["nodes"] / times["batch"]
 
 
 def bench_certificate_edge():
@@ -237,6 +281,7 @@ def main():
     assert len(coarse.x) >= 300 and len(coarse.folds_x) == 2
     fl_us, fl_speed = bench_floquet(coarse)
     res_speed = bench_residual(coarse)
+    batch_speed = bench_certificate_batch(coarse)
     edge_us, edge_speed = bench_certificate_edge()
     speed_sim, sim = bench_simulation(m2, curve, t_hb)
     speed_ph, ph = bench_pyharm()
@@ -246,6 +291,7 @@ def main():
                       "hb_curve_default_step_s": round(t_hb, 3), "hb_curve_default_step_points": len(curve.x),
                       "floquet_point_us": round(fl_us, 1), "floquet_kernel_speedup": float(f"{fl_speed:.3g}"),
                       "residual_kernel_speedup": float(f"{res_speed:.3g}"),
+                      "certificate_batch_speedup": float(f"{batch_speed:.3g}"),
                       "superharmonic_floquet_point_us": round(edge_us, 1),
                       "certificate_edge_speedup": float(f"{edge_speed:.3g}"),
                       "speedup_vs_simulation": float(f"{speed_sim:.3g}"),
