@@ -527,6 +527,9 @@ def test_the_batched_integrand_is_the_per_node_one_to_the_last_bit():
         g1, ok1 = compiled.dlogdet(z, known, *args)
         assert ok.all() and ok1 and np.array_equal(g, g1)
         assert np.array_equal(sign, compiled.phase(z, *args))
+        W1 = np.empty((4, n, n))                         # one node: the phase from its own pivots
+        assert all(compiled._dlog_one(W1, zq, known, *args) == (gq, True, sq)
+                   for zq, gq, sq in zip(z[:6], g[:6], sign[:6]))
     # T(z0) = 0 exactly: the coupling cancels the diagonal blocks at z0
     z0 = 0.7 + 0.9j
     T0, _ = compiled.hill_matrices(np.array([z0]), k, w, np.zeros_like(J), *rest)
@@ -538,6 +541,39 @@ def test_the_batched_integrand_is_the_per_node_one_to_the_last_bit():
     rest_nodes = np.r_[zz[:20], zz[21:]]
     assert np.array_equal(np.r_[g[:20], g[21:]], compiled.dlogdet(rest_nodes, known, *args)[0])
     assert np.array_equal(np.r_[sign[:20], sign[21:]], compiled.phase(rest_nodes, *args))
+
+
+def test_the_certificate_halving_its_segments_counts_as_the_numpy_reference():
+    # edges passed at 0.3, 0.03 and 0.003 below a root, nothing deflated: the quadrature halves
+    # the segments near it, level after level (levels of one halved segment, 14 nodes, node by
+    # node; larger ones in a batch; each new end's phase with the level that makes it); the
+    # compiled count is the NumPy path's, and both kinds of level occurred
+    from fracpipe.hb import compiled
+    c = primary(Model(Params(alpha=0.3), n_modes=2)).frequency_response(150.0, (-0.4, 0.25), method="hb",
+                                                                        ds_max=1 / 20)
+    st = c.source.states[len(c.x) // 2]
+    f = stability.floquet(st)
+    Pc, Pn = stability._hill(st, "numba"), stability._hill(st, "numpy")
+    rho = stability._rho(Pc)
+    calls = []
+    real_dlog = stability._dlogdet
+
+    def counting(P, za, zb, known):
+        calls.append(za.size * stability._GK_X.size)
+        return real_dlog(P, za, zb, known)
+
+    for lam in f._track[1]:
+        for gap in (0.3, 0.03, 0.003):
+            for eps in (-0.5, 1e-3):                   # the root inside the rectangle, or left of it
+                cc = float(lam.imag) - gap
+                a = stability._winding(Pc, cc, eps, rho)
+                stability._dlogdet = counting
+                try:
+                    b = stability._winding(Pn, cc, eps, rho)
+                finally:
+                    stability._dlogdet = real_dlog
+                assert a == b and a[0] is not None
+    assert max(calls) > 28 and 14 in calls
 
 
 def test_the_one_call_warm_start_is_the_step_by_step_path():

@@ -28,11 +28,11 @@ path spends most of its time crossing into NumPy, dozens of times per continuati
   T (banded when there are many more harmonics than the coupling Ĵ spans: the secondary
   resonances, several modes);
 * :func:`winding` — the certificate's adaptive quadrature and phase count (``stability._winding``);
-  where a level of the quadrature has at least :data:`BATCH_MIN` nodes (the first level of the
-  rectangle: 4 × 7, with its corners' phases), they are factorised together
-  (:func:`_dlog_batch`): the same operations on each node as alone, so the same bits, but the
-  row updates vectorised over the nodes (1.35x on a warm-started Floquet analysis of the hb
-  chapter's primary curve, n = 18, measured side by side);
+  the nodes of a level (from :data:`BATCH_MIN` of them: the first level's 4 × 7 with its
+  corners' phases) are factorised together (:func:`_dlog_batch`): the same operations on each
+  node as alone, so the same bits, but the row updates vectorised over the nodes (1.33x on a
+  warm-started Floquet analysis of the hb chapter's primary curve, n = 18, measured side by
+  side);
 * :func:`floquet_warm` — the whole warm-started analysis of a continuation step in one call
   (refinement, strip, winding and count, as ``stability.floquet`` does them in steps);
 * :func:`phase` — the sign of det T (``numpy.linalg.slogdet``).
@@ -199,12 +199,15 @@ def _lu_dlog(A, dA, lo, up):
             W[1, i, j] = A[i, j].imag
             W[2, i, j] = dA[i, j].real
             W[3, i, j] = dA[i, j].imag
-    return _lu_dlog_split(W, lo, up)
+    g, ok, _ = _lu_dlog_split(W, lo, up)
+    return g, ok
 
 
 @_jit
 def _lu_dlog_split(W, lo, up):
-    """:func:`_lu_dlog` on A = W[0] + iW[1], A′ = W[2] + iW[3] (overwritten; L is not kept).
+    """:func:`_lu_dlog` on A = W[0] + iW[1], A′ = W[2] + iW[3] (overwritten; L is not kept):
+    (g, ok, sign), ``sign`` exp(i arg det A) from the same pivots, as :func:`_phase_one` takes it
+    from :func:`_lu_split`'s (0 where singular).
 
     The same operations as on complex entries, in the same order (a complex product is
     (ac − bd) + i(ad + bc) either way, and nothing is fused), so the result is the same to the
@@ -214,6 +217,7 @@ def _lu_dlog_split(W, lo, up):
     n = W.shape[1]
     Ar, Ai, dAr, dAi = W[0], W[1], W[2], W[3]
     g = 0j
+    sign = 1.0 + 0j
     for j in range(n):
         hi = min(n, j + lo + 1)
         ce = min(n, j + lo + up + 1)
@@ -224,14 +228,17 @@ def _lu_dlog_split(W, lo, up):
             if v > best:
                 best, p = v, i
         if best == 0.0:
-            return 0j, False
+            return 0j, False, 0j
         if p != j:
+            sign = -sign
             for c in range(j, ce):
                 Ar[j, c], Ar[p, c] = Ar[p, c], Ar[j, c]
                 Ai[j, c], Ai[p, c] = Ai[p, c], Ai[j, c]
                 dAr[j, c], dAr[p, c] = dAr[p, c], dAr[j, c]
                 dAi[j, c], dAi[p, c] = dAi[p, c], dAi[j, c]
-        inv = 1.0 / complex(Ar[j, j], Ai[j, j])
+        d = complex(Ar[j, j], Ai[j, j])
+        sign *= d / abs(d)
+        inv = 1.0 / d
         dpiv = complex(dAr[j, j], dAi[j, j])
         g += dpiv * inv
         o = j + 1
@@ -248,7 +255,7 @@ def _lu_dlog_split(W, lo, up):
                     Ai[i, o + c] -= fr * ai + fi * ar
                     dAr[i, o + c] -= (dfr * ar - dfi * ai) + (fr * dar - fi * dai)
                     dAi[i, o + c] -= (dfr * ai + dfi * ar) + (fr * dai + fi * dar)
-    return g, True
+    return g, True, sign
 
 
 @_jit
@@ -422,8 +429,8 @@ def refine(lams, V, k, w, J, I, G, C1, C3, alpha, steps):
 
 @_jit
 def _dlog_one(W, z, known, k, w, J, I, G, C1, C3, alpha):
-    """tr(T(z)⁻¹T′(z)) − Σ_j 1/(z − λ_j) at one node (W: workspace, shape (4, n, n)); (value, ok),
-    ``ok`` False if T is exactly singular.  The trace is d log det T, from the LU of T
+    """tr(T(z)⁻¹T′(z)) − Σ_j 1/(z − λ_j) at one node (W: workspace, shape (4, n, n)); (value, ok,
+    sign), ``ok`` False if T is exactly singular, ``sign`` exp(i arg det T(z)) (0 there).  The trace is d log det T, from the LU of T
     differentiated along (:func:`_lu_dlog_split`, inside the band of T): measured side by side
     it beats the diagonal blocks of T⁻¹ (one LU and n triangular solves) at every size the
     kernels take, by about 15 % on a full T of n = 62 and by far on a banded one (many more
@@ -452,25 +459,26 @@ def _dlog_one(W, z, known, k, w, J, I, G, C1, C3, alpha):
                 W[2, o + i, o + j] = d.real
                 W[3, o + i, o + j] = d.imag
     lo, up = _bands_split(W[0], W[1])
-    g, ok = _lu_dlog_split(W, lo, up)
+    g, ok, sign = _lu_dlog_split(W, lo, up)
     if not ok:
-        return 0j, False
+        return 0j, False, 0j
     for j in range(known.size):
         g -= 1.0 / (z - known[j])
-    return g, True
+    return g, True, sign
 
 
-#: the certificate's nodes go through the batched kernels (:func:`_dlog_batch`) when there are
-#: at least this many of them (measured side by side on the Hill matrices of the hb chapter's
-#: primary curve, n = 18: 4.7 against 8.5 µs a node at 28 nodes, 10-12 against 8 µs below 24,
-#: where the compiler's vector loop over the nodes does not pay) …
+#: a level of the certificate's quadrature goes through :func:`_dlog_batch` when it has at
+#: least this many nodes and ends (measured side by side, per node, against one by one
+#: (:func:`_dlog_one`): 32 at once 4.7 against 8.5 µs at n = 18, the hb chapter's primary
+#: curve, and 1.4-1.6x at n = 54-66, its superharmonic one; but 7 or 15 at once 2-2.3x slower
+#: at n = 54-66 and 1.3x at n = 18: the compiler's vector loop over the nodes pays from about 24
+#: of them) …
 BATCH_MIN = 24
-#: … at most this many at once (a batch is 4n²B doubles) …
+#: … at most this many at once …
 BATCH_MAX = 64
-#: … and on Hill problems of at most this many unknowns (32 nodes side by side, per node:
-#: 1.5-2.0x faster from n = 18 to 50, 1.4x at 62, on random couplings; larger problems take
-#: the NumPy path unless banded, :data:`stability.COMPILED_MAX_N`)
-BATCH_MAX_N = 64
+#: … and in at most this many doubles, 8 MB (4n²B: a batch holds 64 nodes of the paper's
+#: n = 18, 32 of n = 90; the nodes are split into equal batches)
+BATCH_WORDS = 1 << 20
 
 
 @_jit
@@ -627,15 +635,19 @@ def _lu_dlog_batch(W, lo, up, g, ok, sign):
 @_jit
 def _dlog_batch(z, known, k, w, J, I, G, C1, C3, alpha):
     """:func:`_dlog_one` at every node of ``z`` and exp(i arg det T) there (:func:`_phase_one`),
-    in batches of at most :data:`BATCH_MAX` (:func:`_lu_dlog_batch`): (g, ok, sign), the same
+    in batches of at most :data:`BATCH_MAX` nodes and :data:`BATCH_WORDS` doubles
+    (:func:`_lu_dlog_batch`): (g, ok, sign), the same
     values to the last bit."""
     n = J.shape[0]
     M = z.size
     g = np.empty(M, np.complex128)
     ok = np.empty(M, np.bool_)
     sign = np.empty(M, np.complex128)
-    for s0 in range(0, M, BATCH_MAX):
-        B = min(BATCH_MAX, M - s0)
+    cap = max(8, min(BATCH_MAX, BATCH_WORDS // (4 * n * n)))
+    chunks = (M + cap - 1) // cap
+    size = (M + chunks - 1) // chunks if chunks else 1     # equal batches: no small remainder
+    for s0 in range(0, M, size):
+        B = min(size, M - s0)
         zb = np.empty(B, np.complex128)
         for b in range(B):
             zb[b] = z[s0 + b]
@@ -664,7 +676,7 @@ def dlogdet(z, known, k, w, J, I, G, C1, C3, alpha):
     out = np.empty(z.size, np.complex128)
     W = np.empty((4, n, n))
     for b in range(z.size):
-        g, ok = _dlog_one(W, z[b], known, k, w, J, I, G, C1, C3, alpha)
+        g, ok, _ = _dlog_one(W, z[b], known, k, w, J, I, G, C1, C3, alpha)
         if not ok:
             return out, False
         out[b] = g
@@ -690,6 +702,26 @@ def _phase_one(T, W, piv, z, k, w, J, I, G, C1, C3, alpha):
 
 
 @_jit
+def _distinct_points(z, m_max):
+    """The distinct values of ``z`` (exact equality), in order of first appearance; every value
+    when there are more than ``m_max`` (the search is quadratic)."""
+    if z.size > m_max:
+        return z.copy()
+    out = np.empty(z.size, np.complex128)
+    n = 0
+    for i in range(z.size):
+        new = True
+        for u in range(n):
+            if out[u] == z[i]:
+                new = False
+                break
+        if new:
+            out[n] = z[i]
+            n += 1
+    return out[:n].copy()
+
+
+@_jit
 def winding(za, zb, known, tol, max_levels, max_bad, gx, gwk, gwg, k, w, J, I, G, C1, C3, alpha):
     """The winding of f = det T / Π_j (λ − λ_j) along the segments za → zb (a closed contour), as
     ``stability._winding`` computes it: adaptive Gauss–Kronrod (3, 7) on d log f (nodes ``gx``,
@@ -697,12 +729,16 @@ def winding(za, zb, known, tol, max_levels, max_bad, gx, gwk, gwg, k, w, J, I, G
     ``max_levels`` levels, at most ``max_bad`` segments halved at once), then each segment's
     phase change taken from f at its ends, the quadrature picking the multiple of 2π.
 
+    The nodes of a level go through :func:`_dlog_batch` together (from :data:`BATCH_MIN` of
+    them, on T of at most about 100 unknowns; otherwise one by one, :func:`_dlog_one`), with the ends whose phases it first needs
+    (the first level's, then the midpoints of the segments the level before halved), the phase
+    taken from the same pivots.  The values are those of the per-node kernels
+    (:func:`_dlog_one`, :func:`_phase_one`) to the last bit.
+
     Returns (status, winding, estimate): status 0 for a result, 1 when the integrand is not
     finite (det T vanishes on a node), 2 when the quadrature does not converge, 3 when f is 0 or
     not finite at an end of a segment."""
     n = J.shape[0]
-    T = np.empty((n, n), np.complex128)
-    piv = np.empty(n, np.int64)
     W = np.empty((4, n, n))
     ng = gx.size
     a = za.copy()
@@ -710,57 +746,52 @@ def winding(za, zb, known, tol, max_levels, max_bad, gx, gwk, gwg, k, w, J, I, G
     acc_a = np.empty(0, np.complex128)
     acc_b = np.empty(0, np.complex128)
     acc_i = np.empty(0, np.complex128)
+    both = np.empty(2 * a.size, np.complex128)
+    for sgm in range(a.size):
+        both[2 * sgm] = a[sgm]
+        both[2 * sgm + 1] = b[sgm]
+    # the phases at the segments' ends, each computed with the nodes of the level that first
+    # needs it: the first level's ends, then the midpoints of the segments each level halves
+    fresh = _distinct_points(both, 512)
+    pts = np.empty(0, np.complex128)
+    vals = np.empty(0, np.complex128)
     left = a.size
-    # the phases at the first level's ends, computed with its nodes when they go in one batch
-    seed_z = np.empty(2 * a.size, np.complex128)
-    seed_v = np.empty(2 * a.size, np.complex128)
-    n_seed = 0
-    gs = np.empty(0, np.complex128)
-    oks = np.empty(0, np.bool_)
     for level in range(max_levels):
         m = a.size
-        Ik = np.empty(m, np.complex128)
-        ok = np.empty(m, np.bool_)
-        batched = n <= BATCH_MAX_N and m * ng >= BATCH_MIN
-        if batched:
-            n_ends = 0
-            lvl_ends = np.empty(2 * m if level == 0 else 0, np.complex128)
-            if level == 0:
-                for sgm in range(m):
-                    for zq in (a[sgm], b[sgm]):
-                        new_end = True
-                        for u in range(n_ends):
-                            if lvl_ends[u] == zq:
-                                new_end = False
-                                break
-                        if new_end:
-                            lvl_ends[n_ends] = zq
-                            n_ends += 1
-            zs = np.empty(m * ng + n_ends, np.complex128)
-            for sgm in range(m):
-                mid = 0.5 * (a[sgm] + b[sgm])
-                half = 0.5 * (b[sgm] - a[sgm])
-                for q in range(ng):
-                    zs[sgm * ng + q] = mid + half * gx[q]
-            for u in range(n_ends):
-                zs[m * ng + u] = lvl_ends[u]
-            gs, oks, signs = _dlog_batch(zs, known, k, w, J, I, G, C1, C3, alpha)
-            for u in range(n_ends):
-                seed_z[u] = lvl_ends[u]
-                seed_v[u] = signs[m * ng + u]
-            n_seed = n_ends
+        n_ends = fresh.size
+        zs = np.empty(m * ng + n_ends, np.complex128)
         for sgm in range(m):
             mid = 0.5 * (a[sgm] + b[sgm])
+            half = 0.5 * (b[sgm] - a[sgm])
+            for q in range(ng):
+                zs[sgm * ng + q] = mid + half * gx[q]
+        for u in range(n_ends):
+            zs[m * ng + u] = fresh[u]
+        if zs.size >= BATCH_MIN and 4 * n * n * BATCH_MIN <= BATCH_WORDS:
+            gs, oks, signs = _dlog_batch(zs, known, k, w, J, I, G, C1, C3, alpha)
+        else:
+            gs = np.empty(zs.size, np.complex128)
+            oks = np.empty(zs.size, np.bool_)
+            signs = np.empty(zs.size, np.complex128)
+            for u in range(zs.size):
+                gs[u], oks[u], signs[u] = _dlog_one(W, zs[u], known, k, w, J, I, G, C1, C3, alpha)
+        all_p = np.empty(pts.size + n_ends, np.complex128)
+        all_v = np.empty(pts.size + n_ends, np.complex128)
+        for u in range(pts.size):
+            all_p[u], all_v[u] = pts[u], vals[u]
+        for u in range(n_ends):
+            all_p[pts.size + u], all_v[pts.size + u] = fresh[u], signs[m * ng + u]
+        pts, vals = all_p, all_v
+        Ik = np.empty(m, np.complex128)
+        ok = np.empty(m, np.bool_)
+        for sgm in range(m):
             half = 0.5 * (b[sgm] - a[sgm])
             sk = 0j
             sg = 0j
             for q in range(ng):
-                if batched:
-                    gq, ok_q = gs[sgm * ng + q], oks[sgm * ng + q]
-                else:
-                    gq, ok_q = _dlog_one(W, mid + half * gx[q], known, k, w, J, I, G, C1, C3, alpha)
-                if not ok_q:
+                if not oks[sgm * ng + q]:
                     return 1, 0.0, 0.0
+                gq = gs[sgm * ng + q]
                 sk += gwk[q] * gq
                 sg += gwg[q] * gq
             kq = half * sk
@@ -793,49 +824,33 @@ def winding(za, zb, known, tol, max_levels, max_bad, gx, gwk, gwg, k, w, J, I, G
             break
         a2 = np.empty(2 * nb_, np.complex128)
         b2 = np.empty(2 * nb_, np.complex128)
+        fresh = np.empty(nb_, np.complex128)
         c = 0
         for sgm in range(m):
             if not ok[sgm]:
                 zm = 0.5 * (a[sgm] + b[sgm])
                 a2[c], b2[c] = a[sgm], zm
                 a2[nb_ + c], b2[nb_ + c] = zm, b[sgm]
+                fresh[c] = zm
                 c += 1
         a, b = a2, b2
     if left > 0:
         return 2, 0.0, 0.0
+    m = acc_a.size
+    ends = np.empty(2 * m, np.complex128)
+    for sgm in range(m):
+        ends[2 * sgm] = acc_a[sgm]
+        ends[2 * sgm + 1] = acc_b[sgm]
     wind = 0.0
     est = 0.0
-    m = acc_a.size
-    # f at the ends: each distinct point once (consecutive segments share an end)
-    share = m <= 512
-    pts = np.empty(2 * m, np.complex128)
-    vals = np.empty(2 * m, np.complex128)
-    npts = 0
     for sgm in range(m):
-        ends = (acc_a[sgm], acc_b[sgm])
-        pe = np.empty(2, np.complex128)
+        pe = np.zeros(2, np.complex128)              # (every end is among pts)
         for e in range(2):
-            zq = ends[e]
-            hit = -1
-            seeded = -1
-            for u in range(n_seed):
-                if seed_z[u] == zq:
-                    seeded = u
+            zq = ends[2 * sgm + e]
+            for u in range(pts.size):
+                if pts[u] == zq:
+                    pe[e] = vals[u]
                     break
-            if share and seeded < 0:
-                for u in range(npts):
-                    if pts[u] == zq:
-                        hit = u
-                        break
-            if seeded >= 0:
-                pe[e] = seed_v[seeded]
-            elif hit >= 0:
-                pe[e] = vals[hit]
-            else:
-                pe[e] = _phase_one(T, W, piv, zq, k, w, J, I, G, C1, C3, alpha)
-                pts[npts] = zq
-                vals[npts] = pe[e]
-                npts += 1
         pa, pb = pe[0], pe[1]
         for j in range(known.size):
             ua = acc_a[sgm] - known[j]
