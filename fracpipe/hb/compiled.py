@@ -518,34 +518,12 @@ def _fill_batch(W, z, k, w, J, I, G, C1, C3, alpha):
 def _bands_batch(W):
     """(lower, upper) bandwidths of the union of the B matrices W[0, :, :, b] + iW[1, :, :, b]
     (:func:`_bands_split` of each, the largest)."""
-    n = W.shape[1]
-    B = W.shape[3]
     lo = 0
-    for d in range(n - 1, 0, -1):
-        hit = False
-        for j in range(n - d):
-            for b in range(B):
-                if W[0, j + d, j, b] != 0 or W[1, j + d, j, b] != 0:
-                    hit = True
-                    break
-            if hit:
-                break
-        if hit:
-            lo = d
-            break
     up = 0
-    for d in range(n - 1, 0, -1):
-        hit = False
-        for j in range(n - d):
-            for b in range(B):
-                if W[0, j, j + d, b] != 0 or W[1, j, j + d, b] != 0:
-                    hit = True
-                    break
-            if hit:
-                break
-        if hit:
-            up = d
-            break
+    for b in range(W.shape[3]):
+        lb, ub = _bands_split(W[0, :, :, b], W[1, :, :, b])
+        lo = max(lo, lb)
+        up = max(up, ub)
     return lo, up
 
 
