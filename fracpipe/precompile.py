@@ -60,7 +60,6 @@ def _hb():
 def _floquet():
     import numpy as np
     from . import Model, Params, hb
-    from .hb import compiled, stability
     from .hb.residual import HBSystem
     from .hb.solve import newton
     for params in (Params(alpha=0.3), Params(u=3.0, alpha=0.5)):
@@ -72,10 +71,8 @@ def _floquet():
             x, rr, _ = newton(system, x0, Omega, 150.0)
             state = hb.PeriodicState(model, 150.0, Omega, 1, x, 7, rr)
             previous = hb.floquet(state, previous)
-    P = stability._hill(state, "numba")                       # the certificate's own kernels
-    z = np.array([0.1 + 0.5j])
-    compiled.phase(z, *P.args)
-    compiled.dlogdet(z, np.zeros(0, complex), *P.args)
+    # (compiled.phase and compiled.dlogdet, the per-node forms that only the tests and the
+    # benchmarks call, are left to them: this part is the longer of the two)
 
 
 _WORK = {"hb": _hb, "floquet": _floquet}
