@@ -429,35 +429,17 @@ def refine(lams, V, k, w, J, I, G, C1, C3, alpha, steps):
 
 @_jit
 def _dlog_one(W, z, known, k, w, J, I, G, C1, C3, alpha):
-    """tr(T(z)⁻¹T′(z)) − Σ_j 1/(z − λ_j) at one node (W: workspace, shape (4, n, n)); (value, ok,
-    sign), ``ok`` False if T is exactly singular, ``sign`` exp(i arg det T(z)) (0 there).  The trace is d log det T, from the LU of T
-    differentiated along (:func:`_lu_dlog_split`, inside the band of T): measured side by side
-    it beats the diagonal blocks of T⁻¹ (one LU and n triangular solves) at every size the
-    kernels take, by about 15 % on a full T of n = 62 and by far on a banded one (many more
-    harmonics than the coupling spans: the secondary resonances, several modes)."""
+    """tr(T(z)⁻¹T′(z)) − Σ_j 1/(z − λ_j) at one node (W: workspace, shape (4, n, n)): (value,
+    ok, sign), ``ok`` False if T is exactly singular, ``sign`` exp(i arg det T(z)) (0 there).
+    The trace is d log det T, from the LU of T differentiated along (:func:`_lu_dlog_split`,
+    inside the band of T): measured side by side it beats the diagonal blocks of T⁻¹ (one LU
+    and n triangular solves) at every size the kernels take, by about 15 % on a full T of
+    n = 62 and by far on a banded one (many more harmonics than the coupling spans: the
+    secondary resonances, several modes).  T and T′ are :func:`_fill_batch`'s, one node."""
     n = J.shape[0]
-    N = I.shape[0]
-    for i in range(n):
-        for j in range(n):
-            W[0, i, j] = J[i, j].real
-            W[1, i, j] = J[i, j].imag
-            W[2, i, j] = 0.0
-            W[3, i, j] = 0.0
-    for q in range(k.size):
-        s = z + 1j * k[q] * w
-        sa = _power(s, alpha)                  # once per block, for T and for T′
-        o = q * N
-        for i in range(N):
-            for j in range(N):
-                frac = sa * C3[i, j]
-                t = complex(W[0, o + i, o + j], W[1, o + i, o + j]) + (s * s * I[i, j] + s * G[i, j] + C1[i, j] + frac)
-                W[0, o + i, o + j] = t.real
-                W[1, o + i, o + j] = t.imag
-                # numba raises on a complex 0/0; NumPy gives nan + nan·i (s = 0, the branch point)
-                q_frac = alpha * frac / s if s != 0 else complex(math.nan, math.nan)
-                d = 2.0 * s * I[i, j] + G[i, j] + q_frac
-                W[2, o + i, o + j] = d.real
-                W[3, o + i, o + j] = d.imag
+    zz = np.empty(1, np.complex128)
+    zz[0] = z
+    _fill_batch(W.reshape((4, n, n, 1)), zz, k, w, J, I, G, C1, C3, alpha)
     lo, up = _bands_split(W[0], W[1])
     g, ok, sign = _lu_dlog_split(W, lo, up)
     if not ok:
@@ -483,8 +465,9 @@ BATCH_WORDS = 1 << 20
 
 @_jit
 def _fill_batch(W, z, k, w, J, I, G, C1, C3, alpha):
-    """T(z_b) and T′(z_b) split into real and imaginary parts, W[0 … 3, :, :, b] (shape
-    (4, n, n, B)): the entries :func:`_dlog_one` writes, the node last."""
+    """T(z_b) = Ĵ + blockdiag_k Q(z_b + ikw) and T′(z_b) split into real and imaginary parts,
+    W[0 … 3, :, :, b] (shape (4, n, n, B), the node last), for :func:`_lu_dlog_split` (one node,
+    :func:`_dlog_one`) and :func:`_lu_dlog_batch`."""
     n = J.shape[0]
     N = I.shape[0]
     B = z.size
@@ -500,7 +483,7 @@ def _fill_batch(W, z, k, w, J, I, G, C1, C3, alpha):
     for b in range(B):
         for q in range(k.size):
             s = z[b] + 1j * k[q] * w
-            sa = _power(s, alpha)
+            sa = _power(s, alpha)              # once per block, for T and for T′
             o = q * N
             for i in range(N):
                 for j in range(N):
@@ -508,6 +491,7 @@ def _fill_batch(W, z, k, w, J, I, G, C1, C3, alpha):
                     t = complex(W[0, o + i, o + j, b], W[1, o + i, o + j, b]) + (s * s * I[i, j] + s * G[i, j] + C1[i, j] + frac)
                     W[0, o + i, o + j, b] = t.real
                     W[1, o + i, o + j, b] = t.imag
+                    # numba raises on a complex 0/0; NumPy gives nan + nan·i (s = 0, the branch point)
                     q_frac = alpha * frac / s if s != 0 else complex(math.nan, math.nan)
                     d = 2.0 * s * I[i, j] + G[i, j] + q_frac
                     W[2, o + i, o + j, b] = d.real
@@ -612,10 +596,9 @@ def _lu_dlog_batch(W, lo, up, g, ok, sign):
 
 @_jit
 def _dlog_batch(z, known, k, w, J, I, G, C1, C3, alpha):
-    """:func:`_dlog_one` at every node of ``z`` and exp(i arg det T) there (:func:`_phase_one`),
-    in batches of at most :data:`BATCH_MAX` nodes and :data:`BATCH_WORDS` doubles
-    (:func:`_lu_dlog_batch`): (g, ok, sign), the same
-    values to the last bit."""
+    """:func:`_dlog_one` at every node of ``z``, in batches of at most :data:`BATCH_MAX` nodes
+    and :data:`BATCH_WORDS` doubles (:func:`_lu_dlog_batch`): (g, ok, sign), the same values
+    to the last bit (``sign`` also :func:`_phase_one`'s)."""
     n = J.shape[0]
     M = z.size
     g = np.empty(M, np.complex128)
@@ -708,9 +691,9 @@ def winding(za, zb, known, tol, max_levels, max_bad, gx, gwk, gwg, k, w, J, I, G
     phase change taken from f at its ends, the quadrature picking the multiple of 2π.
 
     The nodes of a level go through :func:`_dlog_batch` together (from :data:`BATCH_MIN` of
-    them, on T of at most about 100 unknowns; otherwise one by one, :func:`_dlog_one`), with the ends whose phases it first needs
-    (the first level's, then the midpoints of the segments the level before halved), the phase
-    taken from the same pivots.  The values are those of the per-node kernels
+    them, on T of at most about 100 unknowns; otherwise one by one, :func:`_dlog_one`), with
+    the ends whose phases it first needs (the first level's, then the midpoints of the
+    segments the level before halved), the phase taken from the same pivots.  The values are those of the per-node kernels
     (:func:`_dlog_one`, :func:`_phase_one`) to the last bit.
 
     Returns (status, winding, estimate): status 0 for a result, 1 when the integrand is not
