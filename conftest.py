@@ -83,10 +83,11 @@ def pytest_sessionstart(session):
 #: order of the collection (``--no-loadscope-reorder`` in pyproject.toml: its own order, by the
 #: number of tests in a file, started the 45 s PDF build last but one and left one worker idle
 #: for 17 s at the end).  Longest first, the two workers finish close together.  The order is by
-#: the seconds each file took in one run on the 2-core machine (2026-12-21: the PDF 44.5, the
-#: browser test 36, the image tests 31.9, beyond 29.3, hb 24.5, ...); it changes no result.
+#: the seconds each file took in one run on the 2-core machine (2026-12-21: the HTML and the PDF
+#: built on it, with the browser's checks, 90, the image tests 31.9, beyond 29.3, hb 24.5, ...);
+#: it changes no result.
 LONGEST_FIRST = (
-    "tests/test_publish.py", "tests/test_browser.py", "tests/test_figures_images.py",
+    "tests/test_browser.py", "tests/test_figures_images.py",
     "book/beyond.ipynb", "book/hb.ipynb", "tests/test_cli.py", "book/superharmonic.ipynb",
     "tests/test_bad_input.py", "tests/test_supports.py", "tests/test_floquet.py",
     "book/subharmonic.ipynb", "tests/test_methods.py", "book/galerkin.ipynb",

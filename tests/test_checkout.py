@@ -64,9 +64,9 @@ def test_the_longest_files_are_handed_out_first():
     assert all((ROOT / n).is_file() for n in names), [n for n in names if not (ROOT / n).is_file()]
     items = [SimpleNamespace(nodeid=n) for n in
              ("tests/test_api.py::a", "book/beyond.ipynb::Cell 0", "tests/test_api.py::b",
-              "tests/test_publish.py::x", "book/beyond.ipynb::Cell 1", "tests/test_zzz.py::c")]
+              "tests/test_browser.py::x", "book/beyond.ipynb::Cell 1", "tests/test_zzz.py::c")]
     conftest.pytest_collection_modifyitems(None, None, items)
-    assert [i.nodeid for i in items] == ["tests/test_publish.py::x", "book/beyond.ipynb::Cell 0",
+    assert [i.nodeid for i in items] == ["tests/test_browser.py::x", "book/beyond.ipynb::Cell 0",
                                          "book/beyond.ipynb::Cell 1", "tests/test_api.py::a",
                                          "tests/test_api.py::b", "tests/test_zzz.py::c"]
     opts = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["pytest"]["ini_options"]["addopts"]

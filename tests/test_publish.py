@@ -1,23 +1,17 @@
-"""License, citation, the PDF of the book and the publishing workflow.
+"""License, citation and the publishing workflow.
 
 The citation file and the workflow are validated offline against the schemas that
 check-jsonschema ships (the Citation File Format's and GitHub's workflow schema; its command,
-run in this process); each check is shown to fail on a broken copy.  The PDF is built from the stored outputs with the README's
-builder and checked by text extraction (pdftotext) and image listing (pdfimages).
+run in this process); each check is shown to fail on a broken copy.  The PDF of the book is
+checked in ``test_browser.py``, built on the same build of the stored outputs as the HTML.
 """
-import os
 import re
-import shutil
-import subprocess
-import sys
 from pathlib import Path
 
-import pytest
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 README = (ROOT / "README.md").read_text()
-IN_CI = os.environ.get("CI", "").lower() in ("1", "true", "yes")
 
 
 def _validate(schema, path):
@@ -87,60 +81,3 @@ def test_workflow_validates_and_runs_the_readme_build_command(tmp_path):
     assert cfg["repository"]["url"].startswith("https://github.com/")
     assert not cfg["html"]["use_repository_button"] and not cfg["launch_buttons"]["binderhub_url"]
     assert cfg["repository"]["url"] in README          # the README says what to set
-
-
-def _tools():
-    return all(shutil.which(t) for t in ("xelatex", "latexmk", "pdftotext", "pdfinfo", "pdfimages"))
-
-
-@pytest.fixture(scope="module")
-def pdf(tmp_path_factory):
-    if not _tools():
-        if IN_CI:
-            pytest.fail("xelatex, latexmk and poppler-utils are missing: .ci/run installs them")
-        pytest.skip("the PDF needs Debian's TeX packages (README: Print the book)")
-    cmd = _readme_block("## Print the book").splitlines()[-1]
-    assert cmd.endswith("jupyter-book build . --builder pdflatex"), cmd
-    out = tmp_path_factory.mktemp("pdf")
-    # the README's builder, from the stored outputs (no re-execution: the build test does that)
-    cfg = yaml.safe_load((ROOT / "_config.yml").read_text())
-    cfg["execute"]["execute_notebooks"] = "off"
-    ext = cfg["sphinx"]["local_extensions"]              # found from the temporary config's folder
-    cfg["sphinx"]["local_extensions"] = {k: str(ROOT / v) for k, v in ext.items()}
-    conf = out / "_config.yml"
-    conf.write_text(yaml.safe_dump(cfg))
-    jb = shutil.which("jupyter-book") or os.path.join(os.path.dirname(sys.executable), "jupyter-book")
-    r = subprocess.run([jb, "build", str(ROOT), "--builder", "pdflatex",
-                        "--config", str(conf), "--path-output", str(out)],
-                       capture_output=True, text=True, cwd=ROOT, timeout=900)
-    path = out / "_build" / "latex" / "fracpipe.pdf"
-    assert r.returncode == 0 and path.exists(), (r.stdout[-3000:] + r.stderr[-3000:])
-    # book/_ext/xdvpdf.py: the passes write .xdv and one xdvipdfmx makes the PDF
-    assert "Running 'xdvipdfmx" in r.stdout + r.stderr, r.stdout[-3000:]
-    return path
-
-
-def test_pdf_has_every_chapter_the_figures_equation_numbers_and_bibliography(pdf):
-    info = subprocess.run(["pdfinfo", str(pdf)], capture_output=True, text=True).stdout
-    pages = int(re.search(r"Pages:\s+(\d+)", info).group(1))
-    assert pages > 100
-    text = subprocess.run(["pdftotext", "-layout", str(pdf), "-"], capture_output=True, text=True).stdout
-    toc = yaml.safe_load((ROOT / "_toc.yml").read_text())
-    import json
-    for part in toc["parts"]:
-        for ch in part["chapters"]:
-            f = ROOT / (ch["file"] + (".ipynb" if (ROOT / (ch["file"] + ".ipynb")).exists() else ".md"))
-            title = (next(c for c in json.loads(f.read_text())["cells"] if c["cell_type"] == "markdown")["source"][0]
-                     if f.suffix == ".ipynb" else f.read_text().splitlines()[0])
-            title = title.lstrip("# ").strip().split("(")[0].split(":")[0].strip()
-            flat = " ".join(text.replace("\u2019", "'").split()).casefold()
-            assert " ".join(title.split()[:3]).casefold() in flat, title
-    # the paper's equation numbers (tagged as in the HTML book) and the book's own
-    for tag in ("(46)", "(29)", "(P1)", "(S1)", "(H1)"):
-        assert tag in text, tag
-    assert "Javadi" in text and "Nayfeh" in text                   # the bibliography
-    images = subprocess.run(["pdfimages", "-list", str(pdf)], capture_output=True, text=True).stdout
-    n_images = len([ln for ln in images.splitlines()[2:] if ln.strip()])
-    assert n_images >= 25 + 10                                       # the 25 paper figures and the book's
-    for n in (2, 8, 26):
-        assert re.search(rf"Fig\.\s*{n}\b", text), n
