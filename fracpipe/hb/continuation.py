@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import math
 
 import numpy as np
 
@@ -241,15 +242,22 @@ class _Problem:
 
     def state(self, x, p, H, res, previous=None):
         """The PeriodicState at (x, p), with its Floquet exponents (warm-started from ``previous``)."""
-        from .stability import floquet
         Omega, F = self.args(p)
         system = self.system(p, H)
         st = PeriodicState(system.model, float(F), float(Omega), self.period, np.array(x), H, float(res))
         st.__dict__["system"] = system             # the same HBSystem, built once per (model, H)
         if self.stability:
+            from .stability import floquet
             warm = previous.floquet if previous is not None and "floquet" in previous.__dict__ else None
             st.__dict__["floquet"] = floquet(st, warm)
         return st
+
+
+def _norm(v):
+    """‖v‖₂ of a real vector with ``np.linalg.norm``'s own arithmetic (the square root of
+    ``v.dot(v)``: the same bits), without its overhead (a continuation asks several times per
+    step)."""
+    return math.sqrt(v.dot(v))
 
 
 def _land(a: PeriodicState, b: PeriodicState, value, param="Omega", stability=True):
@@ -258,7 +266,6 @@ def _land(a: PeriodicState, b: PeriodicState, value, param="Omega", stability=Tr
     interpolation (in the larger H of the two), with its own Floquet exponents (warm-started
     from the nearer state) unless ``stability`` is False; None if Newton's method fails or
     lands farther from the interpolation than the two states are apart."""
-    from .stability import floquet
     Ha = max(a.n_harmonics, b.n_harmonics)
     # the system of the state that has the larger H, as the continuation built it (its tables
     # and the Hill problem's arguments computed once), or a new one (the same numbers either way)
@@ -267,19 +274,20 @@ def _land(a: PeriodicState, b: PeriodicState, value, param="Omega", stability=Tr
         big = HBSystem(a.model, a.period, Ha)
     xa, xb = [s.x if s.system is big else s.system.pad(s.x, big) for s in (a, b)]
     pa, pb = _param_of(a, param), _param_of(b, param)
-    frac = float(np.clip((value - pa) / (pb - pa), 0.0, 1.0)) if pb != pa else 0.5
+    frac = min(max((value - pa) / (pb - pa), 0.0), 1.0) if pb != pa else 0.5
     x0 = xa + frac * (xb - xa)
     Omega, F = (value, a.F) if param == "Omega" else (a.Omega, value)
     try:
         x, rr, _ = newton(big, x0, Omega, F, 1e-10)
     except ValueError:
         return None
-    if np.linalg.norm(x - x0) > max(np.linalg.norm(xb - xa), 1e-12 * np.linalg.norm(x0)):
+    if _norm(x - x0) > max(_norm(xb - xa), 1e-12 * _norm(x0)):
         return None
     st = PeriodicState(a.model, float(F), float(Omega), a.period, x, Ha, float(rr))
     st.__dict__["system"] = big
     near = a if frac <= 0.5 else b
     if stability and "floquet" in near.__dict__:   # the branch has its verdicts: this state gets its own
+        from .stability import floquet
         warm = near.__dict__["floquet"]            # (floquet carries it over another truncation)
         st.__dict__["floquet"] = floquet(st, warm)
     return st                              # (otherwise when it is first asked for, like its neighbours)
@@ -327,7 +335,7 @@ def _crossings(branch, value):
             H = max(a.n_harmonics, b.n_harmonics)
             big = HBSystem(a.model, a.period, H)
             xa, xb = a.system.pad(a.x, big), b.system.pad(b.x, big)
-            if np.linalg.norm(xa - xb) <= 1e-7 * max(np.linalg.norm(xa), 1e-300):
+            if _norm(xa - xb) <= 1e-7 * max(_norm(xa), 1e-300):
                 out[i][1] = out[j][1] = None
     return [tuple(o) for o in out]
 
@@ -555,7 +563,7 @@ def continue_curve(state: PeriodicState, param="Omega", stop=None, *, ds=None, d
             t_new = -t_new
         # guards: a corrector that moved far from the predictor, or a tangent that turned
         # sharply, may have jumped to another branch: halve the step and retry
-        moved = float(np.linalg.norm(z_new - z_pred))
+        moved = _norm(z_new - z_pred)
         turn = float(t_new @ t)
         if (moved > MAX_CORRECTION * ds or turn < MIN_TURN_COS) and ds > 16 * ds_min:
             ds *= 0.5

@@ -195,8 +195,8 @@ def _hill(state, kernel="numba") -> _Hill:
     sysm = state.system
     H, N = sysm.H, sysm.N
     w = state.Omega / state.period
-    w_max = float(np.sqrt(model._bounds[2]))              # (the stiffness norm, built once)
-    K = max(H, int(np.ceil(w_max / w)) + 3)
+    w_max = math.sqrt(model._bounds[2])                  # (the stiffness norm, built once)
+    K = max(H, math.ceil(w_max / w) + 3)
     # |c_k| of every harmonic (state.harmonics, not built): the even ones all but zero -> odd
     if kernel == "numba":
         top, even = compiled.harmonic_parity(np.ascontiguousarray(state.x, float), N, H)
@@ -209,14 +209,18 @@ def _hill(state, kernel="numba") -> _Hill:
     odd = even <= 1e-12 * max(top, 1e-300)
     if odd:
         K = 2 * ((K + 1) // 2)
-        k = np.arange(-K, K + 1, 2)
-    else:
-        k = np.arange(-K, K + 1)
-    if not _compiled_pays(k.size, N, H if odd else 2 * H):
+    # the harmonics k of (K, odd), built once per system (a continuation asks at every state,
+    # and K rarely changes): k read-only, the kernels' writable int64 copy, and whether they pay
+    known = sysm.__dict__.setdefault("_hill_harmonics", {})
+    if (K, odd) not in known:
+        k = np.arange(-K, K + 1, 2) if odd else np.arange(-K, K + 1)
+        k.setflags(write=False)
+        known[K, odd] = (k, np.array(k, np.int64), _compiled_pays(k.size, N, H if odd else 2 * H))
+    k, k64, pays = known[K, odd]
+    if not pays:
         kernel = "numpy"
     if kernel == "numba":
-        Jb = compiled.hill_coupling(np.ascontiguousarray(state.x, float), np.array(k, np.int64),
-                                    *sysm._coupling_args)
+        Jb = compiled.hill_coupling(np.ascontiguousarray(state.x, float), k64, *sysm._coupling_args)
     else:
         Jt = sysm.tangent_matrix(state.x)                    # (n_t, N, N)
         nt = Jt.shape[0]
@@ -226,7 +230,10 @@ def _hill(state, kernel="numba") -> _Hill:
         inside = np.abs(d) <= 2 * H
         Jb = np.where(inside[:, :, None, None], Jm[np.clip(d + 2 * H, 0, 4 * H)], 0.0)
         Jb = Jb.transpose(0, 2, 1, 3).reshape(k.size * N, k.size * N)
-    return _Hill(k=k, w=float(w), height=float(2 * w if odd else w), J=Jb, model=model, N=N, kernel=kernel)
+    P = _Hill(k=k, w=float(w), height=float(2 * w if odd else w), J=Jb, model=model, N=N, kernel=kernel)
+    if kernel == "numba":                # (its args, as the property builds them, without the copy of k)
+        P.__dict__["args"] = (k64, P.w, Jb, *model._hill_args)
+    return P
 
 
 # ---------------------------------------------------------------------- search and refinement
@@ -393,7 +400,7 @@ def _rho(P: _Hill):
     for _ in range(6):                               # decreasing, every iterate ≥ ρ*
         if r <= 1.0:
             break
-        r = 0.5 * (gyro + math.sqrt(gyro * gyro + 4.0 * (e + P.model._fractional_bound(r))))
+        r = 0.5 * (gyro + math.sqrt(gyro * gyro + 4.0 * (e + c3 * r ** alpha)))   # (Model._fractional_bound)
     r = max(r, gyro + alpha * c3)
     return max(1.0, 1.05 * r + 1e-3)
 
@@ -602,7 +609,7 @@ def _carried(previous, P: _Hill):
     k = P.k
     if V.shape[0] != k0.size * P.N:
         return None                                      # another number of modes
-    if k0.shape == k.shape and bool((k0 == k).all()):
+    if k0 is k or (k0.shape == k.shape and bool((k0 == k).all())):
         return lams, V
     step = int(k[1] - k[0]) if k.size > 1 else 1
     if k0.size < 2 or k.size < 2 or int(k0[1] - k0[0]) != step or (int(k0[0]) - int(k[0])) % step:
