@@ -332,8 +332,7 @@ def _crossings(branch, value):
             a, b = out[i][1], out[j][1]
             if a is None or b is None:
                 continue
-            H = max(a.n_harmonics, b.n_harmonics)
-            big = HBSystem(a.model, a.period, H)
+            big = a.system if a.n_harmonics >= b.n_harmonics else b.system   # (the larger H: pad needs only H, N)
             xa, xb = a.system.pad(a.x, big), b.system.pad(b.x, big)
             if _norm(xa - xb) <= 1e-7 * max(_norm(xa), 1e-300):
                 out[i][1] = out[j][1] = None
