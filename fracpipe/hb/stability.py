@@ -395,12 +395,13 @@ def _rho(P: _Hill):
     gyro, c3, _ = P.model._bounds
     alpha = float(P.model.params.alpha)
     e = float(np.linalg.norm(P.J)) + P.model._stiffness_defect   # Frobenius: ≥ the 2-norm
+    bound = P.model._fractional_bound
     g = gyro + c3
     r = 0.5 * (g + math.sqrt(g * g + 4.0 * e))       # ≥ ρ*: c3 ρ^α ≤ c3 ρ for ρ ≥ 1
     for _ in range(6):                               # decreasing, every iterate ≥ ρ*
         if r <= 1.0:
             break
-        r = 0.5 * (gyro + math.sqrt(gyro * gyro + 4.0 * (e + c3 * r ** alpha)))   # (Model._fractional_bound)
+        r = 0.5 * (gyro + math.sqrt(gyro * gyro + 4.0 * (e + bound(r))))
     r = max(r, gyro + alpha * c3)
     return max(1.0, 1.05 * r + 1e-3)
 
