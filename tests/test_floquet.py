@@ -277,6 +277,31 @@ def _forbid_the_global_search(monkeypatch):
     monkeypatch.setattr(stability, "_search", no_search)
 
 
+def test_the_hill_harmonics_built_once_per_system_are_those_of_each_state():
+    # the Hill problem's harmonics k are built once per system and (K, parity) and shared, read
+    # only, by its states; along a superharmonic curve one system sees several K (Omega moves):
+    # each state's k, its coupling and the kernels' arguments are those of the same state in a
+    # system of its own, bit for bit, and so is its Floquet analysis
+    from fracpipe import superharmonic
+    m = Model(Params(alpha=0.5, u=3.0), n_modes=2)
+    c = superharmonic(m, F=1500.0).frequency_response((-0.45, 0.35), method="hb", ds_max=1 / 20)
+    sizes = {}
+    for st in c.source.states:
+        P = stability._hill(st)
+        sizes.setdefault(id(st.system), set()).add(P.k.size)
+        alone = hb.PeriodicState(m, st.F, st.Omega, st.period, st.x, st.n_harmonics, st.residual)
+        Q = stability._hill(alone)
+        assert alone.system is not st.system and not P.k.flags.writeable
+        assert np.array_equal(P.k, Q.k) and np.array_equal(P.J, Q.J) and P.height == Q.height
+        assert all(np.array_equal(a, b) for a, b in zip(P.args, Q.args))
+        assert P.args[0].dtype == np.int64 and P.args[0].flags.writeable   # one compiled signature
+    assert max(len(v) for v in sizes.values()) >= 2                          # K changed in one system
+    st = c.source.states[len(c.source.states) // 2]
+    alone = hb.PeriodicState(m, st.F, st.Omega, st.period, st.x, st.n_harmonics, st.residual)
+    a, b = hb.floquet(st), hb.floquet(alone)
+    assert (a.stable, a.unstable) == (b.stable, b.unstable) and np.array_equal(a.exponents, b.exponents)
+
+
 def test_a_warm_start_carries_over_another_truncation(monkeypatch):
     # along a superharmonic curve the Hill truncation K follows Omega (K >= w_max/w + 3): the
     # previous roots still start Newton's method, their vectors moved to their own harmonics,
