@@ -82,24 +82,19 @@ def _power(s, alpha):
 
 
 @_jit
-def _fill(T, dT, lam, k, w, J, I, G, C1, C3, alpha, deriv):
-    N = I.shape[0]
+def _fill(T, dT, W, lam, k, w, J, I, G, C1, C3, alpha, deriv):
+    """T(λ), and T′(λ) if ``deriv``, as complex matrices (:func:`hill_matrices`): :func:`_fill_batch`'s,
+    the one place of the formula, at one node (the same bits); W: its workspace, shape
+    (4, n, n, 1)."""
     n = J.shape[0]
-    for i in range(n):                 # (loops rather than slices: they compile in a fraction of the time)
+    zz = np.empty(1, np.complex128)
+    zz[0] = lam
+    _fill_batch(W, zz, k, w, J, I, G, C1, C3, alpha)
+    for i in range(n):
         for j in range(n):
-            T[i, j] = J[i, j]
-    for q in range(k.size):
-        s = lam + 1j * k[q] * w
-        sa = _power(s, alpha)
-        o = q * N
-        for i in range(N):
-            for j in range(N):
-                frac = sa * C3[i, j]
-                T[o + i, o + j] += s * s * I[i, j] + s * G[i, j] + C1[i, j] + frac
-                if deriv:
-                    # numba raises on a complex 0/0; NumPy gives nan + nan·i (s = 0, the branch point)
-                    q_frac = alpha * frac / s if s != 0 else complex(math.nan, math.nan)
-                    dT[o + i, o + j] = 2.0 * s * I[i, j] + G[i, j] + q_frac
+            T[i, j] = complex(W[0, i, j, 0], W[1, i, j, 0])
+            if deriv:
+                dT[i, j] = complex(W[2, i, j, 0], W[3, i, j, 0])
 
 
 @_jit
@@ -283,16 +278,6 @@ def _lu_solve(LU, piv, B):
 
 
 @_jit
-def _split(A, W):
-    """W[0] = Re A, W[1] = Im A (W of shape (≥ 2, n, n))."""
-    n = A.shape[0]
-    for i in range(n):
-        for j in range(n):
-            W[0, i, j] = A[i, j].real
-            W[1, i, j] = A[i, j].imag
-
-
-@_jit
 def _lu_split(W, piv):
     """:func:`_lu` of the complex matrix W[0] + iW[1], in place: the same operations in the same
     order, so the same factors to the last bit, the row updates on real rows (vectorised, as in
@@ -356,8 +341,9 @@ def hill_matrices(lams, k, w, J, I, G, C1, C3, alpha):
     n = J.shape[0]
     T = np.empty((lams.size, n, n), np.complex128)
     dT = np.zeros((lams.size, n, n), np.complex128)
+    Wf = np.empty((4, n, n, 1))
     for b in range(lams.size):
-        _fill(T[b], dT[b], lams[b], k, w, J, I, G, C1, C3, alpha, bool(True))
+        _fill(T[b], dT[b], Wf, lams[b], k, w, J, I, G, C1, C3, alpha, bool(True))
     return T, dT
 
 
@@ -370,9 +356,9 @@ def refine(lams, V, k, w, J, I, G, C1, C3, alpha, steps):
     V = V.copy()
     B = lams.size
     done = np.zeros(B, np.bool_)
-    T = np.empty((n, n), np.complex128)
-    dT = np.zeros((n, n), np.complex128)
-    W = np.empty((2, n, n))
+    W = np.empty((4, n, n))                # T, T′ split (_fill_batch, one node): W[:2] is the LU's
+    Wb = W.reshape((4, n, n, 1))
+    zz = np.empty(1, np.complex128)
     piv = np.empty(n, np.int64)
     rhs = np.empty(n, np.complex128)
     for b in range(B):
@@ -387,13 +373,13 @@ def refine(lams, V, k, w, J, I, G, C1, C3, alpha, steps):
         lam = lams[b]
         failed = False
         for _ in range(steps):
-            _fill(T, dT, lam, k, w, J, I, G, C1, C3, alpha, bool(True))
+            zz[0] = lam
+            _fill_batch(Wb, zz, k, w, J, I, G, C1, C3, alpha)
             for i in range(n):
                 acc = 0j
                 for j in range(n):
-                    acc += dT[i, j] * v[j]
+                    acc += complex(W[2, i, j], W[3, i, j]) * v[j]
                 rhs[i] = acc
-            _split(T, W)
             if not _lu_split(W, piv):
                 return lams, V, done, False
             _lu_solve_split(W, piv, rhs)
@@ -467,7 +453,8 @@ BATCH_WORDS = 1 << 20
 def _fill_batch(W, z, k, w, J, I, G, C1, C3, alpha):
     """T(z_b) = Ĵ + blockdiag_k Q(z_b + ikw) and T′(z_b) split into real and imaginary parts,
     W[0 … 3, :, :, b] (shape (4, n, n, B), the node last), for :func:`_lu_dlog_split` (one node,
-    :func:`_dlog_one`) and :func:`_lu_dlog_batch`."""
+    :func:`_dlog_one`) and :func:`_lu_dlog_batch`; :func:`_fill` makes complex matrices of it.
+    The kernels' one copy of Q(s) (``Model.dynamic_stiffness`` is the reference)."""
     n = J.shape[0]
     N = I.shape[0]
     B = z.size
@@ -645,16 +632,17 @@ def dlogdet(z, known, k, w, J, I, G, C1, C3, alpha):
 
 
 @_jit
-def _phase_one(T, W, piv, z, k, w, J, I, G, C1, C3, alpha):
-    """exp(i arg det T(z)) from the LU of T (:func:`_lu_split`; T, W, piv: workspace), 0 where
-    T is exactly singular."""
-    dT = np.zeros((1, 1), np.complex128)
-    _fill(T, dT, z, k, w, J, I, G, C1, C3, alpha, bool(False))
-    _split(T, W)
+def _phase_one(W, piv, z, k, w, J, I, G, C1, C3, alpha):
+    """exp(i arg det T(z)) from the LU of T (:func:`_lu_split`; W, shape (4, n, n), and piv:
+    workspace; T from :func:`_fill_batch`), 0 where T is exactly singular."""
+    n = J.shape[0]
+    zz = np.empty(1, np.complex128)
+    zz[0] = z
+    _fill_batch(W.reshape((4, n, n, 1)), zz, k, w, J, I, G, C1, C3, alpha)
     if not _lu_split(W, piv):
         return 0j
     sign = 1.0 + 0j
-    for i in range(T.shape[0]):
+    for i in range(n):
         if piv[i] != i:
             sign = -sign
         d = complex(W[0, i, i], W[1, i, i])
@@ -835,11 +823,10 @@ def phase(z, k, w, J, I, G, C1, C3, alpha):
     """exp(i arg det T(z)) for each z (0 where T is exactly singular)."""
     n = J.shape[0]
     out = np.empty(z.size, np.complex128)
-    T = np.empty((n, n), np.complex128)
-    W = np.empty((2, n, n))
+    W = np.empty((4, n, n))
     piv = np.empty(n, np.int64)
     for b in range(z.size):
-        out[b] = _phase_one(T, W, piv, z[b], k, w, J, I, G, C1, C3, alpha)
+        out[b] = _phase_one(W, piv, z[b], k, w, J, I, G, C1, C3, alpha)
     return out
 
 
