@@ -68,6 +68,12 @@ sphinx:
   config:
     # chapters executed side by side, one per core (book/_ext/parallelread.py); 1: serially
     parallelread_jobs: auto
+    # the chapters that take longest, longest first: they start first (measured on a fresh
+    # clone, 2026-12-21: beyond 28 s, hb 26, superharmonic 24, subharmonic 20, galerkin 17,
+    # primary 15, conclusions 11, verification 11, errata 9, api 9 (autodoc), the rest <= 8)
+    parallelread_first: [book/beyond, book/hb, book/superharmonic, book/subharmonic, book/galerkin,
+                         book/primary, book/conclusions, book/verification, book/errata, book/api,
+                         book/governing, book/yourpipe, book/linear]
     nb_execution_raise_on_error: true
     nb_kernel_rgx_aliases: {".*": python3}
     nb_merge_streams: true

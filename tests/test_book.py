@@ -145,6 +145,7 @@ def test_the_build_executes_one_chapter_per_task_on_the_cores_it_is_given(monkey
     ext = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(ext)
     assert ext._one_per_task(["book/hb", "book/intro", "index"], 2) == [["book/hb"], ["book/intro"], ["index"]]
+    assert ext._one_per_task(list("abcde"), 2) == [["a"], ["b"], ["e"], ["d"], ["c"]]
 
     class Numbering:
         name = "sphinx_multitoc_numbering"
@@ -170,6 +171,48 @@ def test_the_build_executes_one_chapter_per_task_on_the_cores_it_is_given(monkey
             ext._jobs(App(), Config(bad))
     cfg = (ROOT / "_config.yml").read_text()
     assert "parallelread: book/_ext" in cfg and "parallelread_jobs: auto" in cfg
+
+
+def _started(chunk):
+    import time
+    t = time.monotonic()
+    time.sleep(0.3)
+    return chunk[0], t
+
+
+def test_the_longest_chapters_start_first_in_sphinxs_parallel_tasks():
+    # book/_ext/parallelread.py: the documents ordered by parallelread_first, and handed to
+    # Sphinx's own ParallelTasks (as its parallel read does) so that they start in that order
+    import importlib.util
+    import types
+    from sphinx.util.parallel import ParallelTasks
+    spec = importlib.util.spec_from_file_location("parallelread", ROOT / "book" / "_ext" / "parallelread.py")
+    ext = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(ext)
+    docs = ["book/api", "book/beyond", "book/errata", "book/hb", "book/intro", "book/primary"]
+    app = types.SimpleNamespace(config=types.SimpleNamespace(parallelread_first=["book/hb", "book/primary",
+                                                                                  "book/beyond"]))
+    env = types.SimpleNamespace(found_docs=set(docs))
+    order = list(docs)
+    ext._longest_first(app, env, order)
+    assert order == ["book/hb", "book/primary", "book/beyond", "book/api", "book/errata", "book/intro"]
+    started = []
+    tasks = ParallelTasks(2)
+    for chunk in ext._one_per_task(order, 2):
+        tasks.add_task(_started, chunk, lambda arg, result: started.append(result))
+    tasks.join()
+    by_start = [name for name, _ in sorted(started, key=lambda r: r[1])]
+    assert set(by_start[:2]) == set(order[:2]) and by_start[2:] == order[2:], by_start
+    for bad in (["book/nothere"], "book/hb", [1]):
+        app.config.parallelread_first = bad
+        with pytest.raises(ValueError, match="parallelread_first"):
+            ext._longest_first(app, env, list(docs))
+    # the configuration names chapters the book has (a stale name is an error at build time)
+    import yaml
+    cfg = yaml.safe_load((ROOT / "_config.yml").read_text())["sphinx"]["config"]["parallelread_first"]
+    toc = yaml.safe_load((ROOT / "_toc.yml").read_text())
+    files = {toc["root"]} | {c["file"] for part in toc["parts"] for c in part["chapters"]}
+    assert cfg and set(cfg) <= files and len(set(cfg)) == len(cfg), cfg
 
 
 @pytest.mark.parametrize("jobs", [1, 2, "auto"])

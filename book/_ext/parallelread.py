@@ -11,6 +11,16 @@ Sphinx cuts the documents into as many contiguous runs as it has processes (alph
 one process would get the hb chapter with five others).  Here every document is its own
 task, and a free process takes the next one, so the cores stay busy until the last chapter.
 
+The longest chapters start first (``parallelread_first`` in ``sphinx: config:``, longest
+first; the documents it does not name follow, in Sphinx's order), so that the last to end is
+a short one.  Sphinx's ``ParallelTasks`` starts the first tasks it is given on the free
+processes and then, as each process frees, the waiting task given *last* (it pops a dict);
+:func:`_one_per_task` hands the tasks over in the order that makes the chapters start in the
+order wanted (``tests/test_book.py`` runs Sphinx's ``ParallelTasks`` on it).  Measured on a
+fresh clone (2026-12-21, two cores): in Sphinx's order the book's chapters started beyond,
+then yourpipe, verification, superharmonic, … (reverse alphabetical), and one core was idle
+for the last 9 s of the 108 s the chapters took, while conclusions (11.5 s) ran on the other.
+
 On a fresh checkout the first chapters would compile fracpipe's numba kernels side by side,
 each its own copy until numba's cache is written.  Compiling them once in one process before
 the chapters start was measured and is slower on two cores (392 s against 366 s for the whole
@@ -40,8 +50,24 @@ import sphinx.builders
 
 
 def _one_per_task(docnames, nproc, maxbatch=10):
-    """Every document its own task (Sphinx's ``make_chunks`` signature)."""
-    return [[name] for name in docnames]
+    """Every document its own task (Sphinx's ``make_chunks`` signature), handed to Sphinx's
+    ``ParallelTasks`` so that they start in the order of ``docnames``: the first ``nproc`` at
+    once, and the others, as processes free, in reverse order of hand-over (see the module text)."""
+    tasks = [[name] for name in docnames]
+    return tasks[:nproc] + tasks[:nproc - 1:-1]
+
+
+def _longest_first(app, env, docnames):
+    """Reorder the documents to read (``env-before-read-docs``, in place): those named in
+    ``parallelread_first`` first, in its order, then the others in Sphinx's order."""
+    first = app.config.parallelread_first
+    if not isinstance(first, (list, tuple)) or not all(isinstance(d, str) for d in first):
+        raise ValueError(f"parallelread_first must be a list of document names, got {first!r}")
+    unknown = [d for d in first if d not in env.found_docs]
+    if unknown:
+        raise ValueError(f"parallelread_first names documents the book does not have: {', '.join(unknown)}")
+    rank = {d: i for i, d in enumerate(first)}
+    docnames.sort(key=lambda d: rank.get(d, len(rank)))       # stable: the rest keep their order
 
 
 def _jobs(app, config):
@@ -86,6 +112,8 @@ def _report_failures(app):
 
 def setup(app):
     app.add_config_value("parallelread_jobs", "auto", "", types=(str, int))
+    app.add_config_value("parallelread_first", [], "", types=(list, tuple))
+    app.connect("env-before-read-docs", _longest_first)
     app.connect("config-inited", _jobs)
     app.connect("builder-inited", _report_failures)
     sphinx.builders.make_chunks = _one_per_task
