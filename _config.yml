@@ -70,10 +70,12 @@ sphinx:
     parallelread_jobs: auto
     # the chapters that take longest, longest first: they start first (measured on a fresh
     # clone, 2026-12-21: beyond 28 s, hb 26, superharmonic 24, subharmonic 20, galerkin 17,
-    # primary 15, conclusions 11, verification 11, errata 9, api 9 (autodoc), the rest <= 8)
-    parallelread_first: [book/beyond, book/hb, book/superharmonic, book/subharmonic, book/galerkin,
-                         book/primary, book/conclusions, book/verification, book/errata, book/api,
-                         book/governing, book/yourpipe, book/linear]
+    # primary 15, conclusions 11, verification 11, errata 9, the rest <= 8); the API page
+    # (autodoc, 9 s) before them, the longest document of a build from the stored outputs
+    # (the tests' HTML: 28.8 and 29.2 s with it first, 37.3 and 38.6 s with it tenth)
+    parallelread_first: [book/api, book/beyond, book/hb, book/superharmonic, book/subharmonic,
+                         book/galerkin, book/primary, book/conclusions, book/verification,
+                         book/errata, book/governing, book/yourpipe, book/linear]
     nb_execution_raise_on_error: true
     nb_kernel_rgx_aliases: {".*": python3}
     nb_merge_streams: true
