@@ -173,10 +173,16 @@ def test_the_build_executes_one_chapter_per_task_on_the_cores_it_is_given(monkey
     assert "parallelread: book/_ext" in cfg and "parallelread_jobs: auto" in cfg
 
 
+# how long each stand-in document takes: the starts of the waiting ones then fall >= 0.2 s
+# apart (0.2, 0.55, 0.9, 1.25 s), whatever the machine's load does to a fork's latency
+_TAKES = {"book/hb": 0.2, "book/primary": 0.55, "book/beyond": 0.7, "book/api": 0.7, "book/errata": 0.7,
+          "book/intro": 0.1}
+
+
 def _started(chunk):
     import time
     t = time.monotonic()
-    time.sleep(0.3)
+    time.sleep(_TAKES[chunk[0]])
     return chunk[0], t
 
 
@@ -202,7 +208,7 @@ def test_the_longest_chapters_start_first_in_sphinxs_parallel_tasks():
         tasks.add_task(_started, chunk, lambda arg, result: started.append(result))
     tasks.join()
     by_start = [name for name, _ in sorted(started, key=lambda r: r[1])]
-    assert set(by_start[:2]) == set(order[:2]) and by_start[2:] == order[2:], by_start
+    assert set(by_start[:2]) == set(order[:2]) and by_start[2:] == order[2:], started
     for bad in (["book/nothere"], "book/hb", [1]):
         app.config.parallelread_first = bad
         with pytest.raises(ValueError, match="parallelread_first"):

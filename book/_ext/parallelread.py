@@ -20,6 +20,9 @@ order wanted (``tests/test_book.py`` runs Sphinx's ``ParallelTasks`` on it).  Me
 fresh clone (2026-12-21, two cores): in Sphinx's order the book's chapters started beyond,
 then yourpipe, verification, superharmonic, … (reverse alphabetical), and one core was idle
 for the last 9 s of the 108 s the chapters took, while conclusions (11.5 s) ran on the other.
+The API page heads the list: its autodoc (~9 s) makes it the longest document of a build from
+the stored outputs (the tests' HTML and PDF).  Sphinx's parallel write cuts its pages with the
+same function, so they too are handed to the writers in this order.
 
 On a fresh checkout the first chapters would compile fracpipe's numba kernels side by side,
 each its own copy until numba's cache is written.  Compiling them once in one process before
