@@ -38,7 +38,8 @@ IN_CI = os.environ.get("CI", "").lower() in ("1", "true", "yes")
 
 
 def _require(ok, message):
-    """Missing browser prerequisites fail in CI (CI=true) and skip, with the fix, elsewhere."""
+    """Missing prerequisites (the browser's, the PDF's) fail in CI (CI=true) and skip, with the
+    fix, elsewhere."""
     if not ok:
         if IN_CI:
             pytest.fail(message)
@@ -159,10 +160,8 @@ def _tools():
 
 @pytest.fixture(scope="module")
 def pdf(request):
-    if not _tools():
-        if IN_CI:
-            pytest.fail("xelatex, latexmk and poppler-utils are missing: .ci/run installs them")
-        pytest.skip("the PDF needs Debian's TeX packages (README: Print the book)")
+    _require(_tools(), "the PDF needs xelatex, latexmk and poppler-utils, Debian's TeX packages "
+                       "(README: Print the book; .ci/run installs them)")
     block = re.search(r"```bash\n(.*?)```", (ROOT / "README.md").read_text().split("## Print the book", 1)[1], re.S)
     cmd = block.group(1).strip().splitlines()[-1]
     assert cmd.endswith("jupyter-book build . --builder pdflatex"), cmd

@@ -135,6 +135,9 @@ class _Hill:
     model: object
     N: int
     kernel: str = "numba"  # the compiled kernels (fracpipe.hb.compiled) or "numpy", the reference
+    # k as the kernels take it (writable int64), when the caller has it already (the per-system
+    # cache of ``_hill``); otherwise ``args`` makes it
+    k64: np.ndarray | None = field(default=None, repr=False, compare=False)
 
     @property
     def n(self):
@@ -148,8 +151,8 @@ class _Hill:
     def args(self):
         """What the compiled kernels take: (k, w, Ĵ, I, G, C1, C3, α)."""
         # writable arrays: one compiled signature whatever the flags of the model's arrays
-        return (np.array(self.k, np.int64), float(self.w), np.ascontiguousarray(self.J, complex),
-                *self.model._hill_args)
+        k = np.array(self.k, np.int64) if self.k64 is None else self.k64
+        return (k, float(self.w), np.ascontiguousarray(self.J, complex), *self.model._hill_args)
 
 
     def Q(self, s):
@@ -230,10 +233,8 @@ def _hill(state, kernel="numba") -> _Hill:
         inside = np.abs(d) <= 2 * H
         Jb = np.where(inside[:, :, None, None], Jm[np.clip(d + 2 * H, 0, 4 * H)], 0.0)
         Jb = Jb.transpose(0, 2, 1, 3).reshape(k.size * N, k.size * N)
-    P = _Hill(k=k, w=float(w), height=float(2 * w if odd else w), J=Jb, model=model, N=N, kernel=kernel)
-    if kernel == "numba":                # (its args, as the property builds them, without the copy of k)
-        P.__dict__["args"] = (k64, P.w, Jb, *model._hill_args)
-    return P
+    return _Hill(k=k, w=float(w), height=float(2 * w if odd else w), J=Jb, model=model, N=N, kernel=kernel,
+                 k64=k64)
 
 
 # ---------------------------------------------------------------------- search and refinement
