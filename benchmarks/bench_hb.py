@@ -11,6 +11,12 @@ Everything is measured here, in one process, one after the other; nothing is ext
   at the default step (1/60, more points); the simulation ratio uses that one.
 * ``hb_point_us``: ``hb_curve_2mode_s`` per point of that curve, in µs: the cost of one
   continuation point with its certified Floquet verdict.
+* ``hb_kernel_point_us`` and ``hb_python_point_us``: that curve again (best of 3) with every
+  compiled kernel that Python calls (the dispatchers of ``fracpipe.hb.compiled`` and
+  ``fracpipe.mms.compiled``) timed around its call: the time inside the kernels per point, and
+  the rest (Python) per point; the three longest kernels are printed.  The kernels' share is
+  the floor that trimming Python cannot go below: ``hb_curve_2mode_s`` ≤ 0.1 for 308 points is
+  325 µs a point.
 * ``floquet_point_us`` and ``floquet_kernel_speedup``: the certified Floquet analysis of every
   state of that curve, warm-started from the previous one as the continuation does, with the
   compiled kernels (``fracpipe.hb.compiled``, the default) and with the NumPy reference
@@ -54,7 +60,7 @@ import numpy as np
 
 from fracpipe import Model, Params, hb, primary
 from fracpipe.simulate import steady_response
-from timing import alternately, best_of
+from timing import alternately, best_of, kernels_timed
 
 BASE = Params(eps=0.005, gamma=1.0, chi=1.0, eta_bar=1.0, beta=0.7, u=2.0, alpha=0.3, xi0=0.5)
 F_P, SIGMA = 150.0, (-0.4, 0.25)
@@ -96,6 +102,26 @@ def bench_simulation(model, curve, t_hb):
     return t_sim / t_hb, dict(settle=settle, steps=steps, n=len(states), t_sim=round(t_sim, 2),
                               target=TARGET, calibration_error=float(f"{reached:.3g}"),
                               max_err=float(f"{err.max():.3g}"), median_err=float(f"{np.median(err):.3g}"))
+
+
+def bench_kernel_share(model):
+    """The coarse curve (best of 3) with the compiled kernels that Python calls timed around each
+    call: (µs a point inside them, µs a point outside them, points)."""
+    best = None
+    for _ in range(3):
+        with kernels_timed() as spent:
+            t0 = time.perf_counter()
+            c = primary(model).frequency_response(F_P, SIGMA, method="hb", ds_max=DS_300)
+            t = time.perf_counter() - t0
+        if best is None or t < best[0]:
+            best = (t, dict(spent), len(c.x))
+    t, per, n = best
+    inside = sum(per.values())
+    top = sorted(per.items(), key=lambda kv: -kv[1])[:3]
+    print(f"the curve with its kernels timed: {t:.3f} s for {n} points, {inside / n * 1e6:.1f} µs a point "
+          f"inside the compiled kernels ({', '.join(f'{k} {v / n * 1e6:.1f}' for k, v in top)}), "
+          f"{(t - inside) / n * 1e6:.1f} µs a point outside them", flush=True)
+    return inside / n * 1e6, (t - inside) / n * 1e6, n
 
 
 def bench_floquet(curve):
@@ -279,6 +305,8 @@ def main():
               f"{', '.join(f'{x:.5f}' for x in np.sort(c.folds_x))}, H up to {H}: {t:.3f} s "
               f"({t / len(c.x) * 1e3:.2f} ms per point, stability included)", flush=True)
     assert len(coarse.x) >= 300 and len(coarse.folds_x) == 2
+    kernel_us, python_us, n_share = bench_kernel_share(m2)
+    assert n_share == len(coarse.x)
     fl_us, fl_speed = bench_floquet(coarse)
     res_speed = bench_residual(coarse)
     batch_speed = bench_certificate_batch(coarse)
@@ -288,6 +316,7 @@ def main():
     print(f"speedup vs simulation {speed_sim:.0f}; per point vs pyHarm {speed_ph:.1f}")
     print(json.dumps({"hb_curve_2mode_s": round(t_coarse, 3), "hb_curve_points": len(coarse.x),
                       "hb_point_us": round(t_coarse / len(coarse.x) * 1e6, 1),
+                      "hb_kernel_point_us": round(kernel_us, 1), "hb_python_point_us": round(python_us, 1),
                       "hb_curve_default_step_s": round(t_hb, 3), "hb_curve_default_step_points": len(curve.x),
                       "floquet_point_us": round(fl_us, 1), "floquet_kernel_speedup": float(f"{fl_speed:.3g}"),
                       "residual_kernel_speedup": float(f"{res_speed:.3g}"),

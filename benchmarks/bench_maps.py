@@ -8,6 +8,10 @@ Everything is measured here, in one run, one after the other (best of ``REPEAT``
   the multiple-scales slow flow, vectorised along σ (grid points per second);
 * ``hb_map_points_per_s``: the same resonance on a 41 x 32 grid by harmonic balance, serial
   (one continuation in σ per row, with Floquet stability), grid points per second;
+* ``hb_map_kernel_s``: that serial map once more with every compiled kernel that Python calls
+  timed around its call (``timing.kernels_timed``): the seconds inside the kernels, the floor
+  that trimming Python cannot go below (``hb_map_points_per_s`` ≥ 1000 is 1.31 s for its
+  1312 points);
 * ``scaling_2_workers``: serial time / time on a ``ProcessPoolExecutor(2)`` for that HB map
   (target ≥ 1.7 on 2 cores); the pool is started before the clock;
 * ``dask_overhead``: time on a 2-worker ``distributed.LocalCluster`` (one thread each) /
@@ -32,11 +36,12 @@ The three HB maps are checked to be identical.  The last line is one JSON object
 """
 import concurrent.futures
 import json
+import time
 
 import numpy as np
 
 from fracpipe import Params, maps
-from timing import alternately, best_of
+from timing import alternately, best_of, kernels_timed
 
 P = Params(alpha=0.3)
 REPEAT = 2
@@ -135,6 +140,16 @@ def main():
     print(f"HB map {Fs.size} x {sig.size}, serial: {t_serial:.2f} s, {n_hb / t_serial:.3g} points/s; "
           f"agrees with the MMS map on {np.mean(serial.count == maps.stable_count(*args, params=P).count) * 100:.1f} %",
           flush=True)
+    with kernels_timed() as spent:
+        t0 = time.perf_counter()
+        again = maps.stable_count(*args, **kw)
+        t_timed = time.perf_counter() - t0
+    assert np.array_equal(again.count, serial.count)
+    inside = sum(spent.values())
+    top = sorted(spent.items(), key=lambda kv: -kv[1])[:3]
+    print(f"HB map with its kernels timed: {t_timed:.2f} s, of which {inside:.2f} s inside the compiled kernels "
+          f"({', '.join(f'{k} {v:.2f}' for k, v in top)}): at most {n_hb / inside:.3g} points/s "
+          f"with every line of Python free", flush=True)
     with concurrent.futures.ProcessPoolExecutor(2) as ex:
         list(ex.map(_warm, range(4), chunksize=1))
         pool, t_pool = best(lambda: maps.stable_count(*args, executor=ex, **kw))
@@ -153,7 +168,8 @@ def main():
     print(json.dumps({"mms_map_points_per_s": float(f"{n_mms / t_mms:.3g}"),
                       "hb_map_points_per_s": float(f"{n_hb / t_serial:.3g}"),
                       "scaling_2_workers": round(t_serial / t_pool, 2), "dask_overhead": round(t_dask / t_pool, 2),
-                      "identical": same, "hb_map_serial_s": round(t_serial, 2), "mms_map_s": round(t_mms, 3),
+                      "identical": same, "hb_map_serial_s": round(t_serial, 2),
+                      "hb_map_kernel_s": round(inside, 2), "mms_map_s": round(t_mms, 3),
                       "hb_sub_map_s": round(t_sub, 2), "phase_merge_speedup": round(merge, 2),
                       "grid_rows_s": round(t_rows, 2), "grid_rows_speedup": round(rows, 2)}))
 

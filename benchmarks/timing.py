@@ -1,5 +1,6 @@
 """What the benchmarks share: the best wall time of a few runs, and a revision's package run in
 a fresh interpreter (for the ``--against REV`` comparisons)."""
+import contextlib
 import os
 import pathlib
 import subprocess
@@ -28,6 +29,39 @@ def alternately(fn, options, repeat=3):
         for o in options:
             times[o] = min(times[o], best_of(fn, o)[1])
     return times
+
+
+@contextlib.contextmanager
+def kernels_timed():
+    """Inside the block, every compiled kernel that Python calls (the dispatchers of
+    ``fracpipe.hb.compiled`` and ``fracpipe.mms.compiled``) is timed around its call: yields
+    ``{name: seconds}``, filled as they run.  Compiled code calls its callees directly, not
+    through the module, so each second is counted once."""
+    import numba
+    import fracpipe.hb.compiled as hb_kernels
+    import fracpipe.mms.compiled as mms_kernels
+    spent, saved = {}, []
+
+    def timed(name, kernel):
+        def call(*args):
+            t0 = time.perf_counter()
+            try:
+                return kernel(*args)
+            finally:
+                spent[name] = spent.get(name, 0.0) + time.perf_counter() - t0
+        return call
+
+    for mod in (hb_kernels, mms_kernels):
+        for name, f in list(vars(mod).items()):
+            # each module's own kernels (mms.compiled imports a few of hb.compiled's)
+            if isinstance(f, numba.core.registry.CPUDispatcher) and f.py_func.__module__ == mod.__name__:
+                saved.append((mod, name, f))
+                setattr(mod, name, timed(name, f))
+    try:
+        yield spent
+    finally:
+        for mod, name, f in saved:
+            setattr(mod, name, f)
 
 
 def revision_package(rev, dest):
