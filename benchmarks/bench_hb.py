@@ -32,6 +32,14 @@ Everything is measured here, in one process, one after the other; nothing is ext
   4 corners), node by node (``compiled.dlogdet``, ``compiled.phase``) / in one batch
   (``compiled._dlog_batch``, what ``compiled.winding`` does since 2026-12-21), alternately in
   one run, best of 3; the values are checked to be the same to the last bit.
+* ``certificate_point_us`` and ``certificate_first_level_states``: that batch per state, and
+  the number of states whose certificate the first level settles (all four edges within the
+  tolerance at once: no segment halved).  For those states the batch is the whole certificate,
+  the least the quadrature's rule can evaluate, so it is the certificate's share of
+  ``floquet_point_us`` that no reorganisation of the kernels removes.  ``refine_point_us``:
+  the other compiled part of a warm Floquet analysis, Newton's method on the previous state's
+  roots (``compiled.refine``, 30 steps at most, as ``floquet_warm`` starts), per state, timed
+  in the same rounds.
 * ``residual_kernel_speedup``: the residual, its Jacobian and ∂R/∂Ω at every state of that
   curve (what one corrector iteration of the continuation in Ω evaluates), NumPy reference /
   compiled kernel (``fracpipe.hb.compiled.hb_evaluate``), alternately in one run, best of 3.
@@ -142,12 +150,22 @@ def bench_floquet(curve):
 
 def bench_certificate_batch(curve):
     """The certificate's first level (28 nodes and 4 corners) at every state of ``curve``, node
-    by node and in one batch, alternately; the values must be the same bits."""
+    by node and in one batch, alternately; the values must be the same bits.  Also how many
+    states the first level settles (``compiled.winding`` with one level: status 0 when all four
+    edges pass the tolerance at once, as ``floquet_warm`` calls it otherwise), so that the batch
+    is the whole of their certificate; and the Newton refinement that starts each warm analysis
+    (``compiled.refine`` on the previous state's roots), timed in the same rounds: (node by node
+    / batch, µs a state in one batch, states settled at the first level, µs a state refining)."""
     from fracpipe.hb import compiled, stability
-    cases = []
+    cases, starts = [], []
+    first = 0
+    prev = None
     for st in curve.source.states:
         P = stability._hill(st)
-        f = st.floquet
+        start = stability._carried(prev, P)
+        if start is not None:
+            starts.append((start[0], np.ascontiguousarray(start[1]), P.args))
+        f = prev = st.floquet
         lams = f._track[1]
         c = stability._place(P, lams)
         rho = stability._rho(P)
@@ -159,9 +177,16 @@ def bench_certificate_batch(curve):
         h = P.height
         known = np.r_[lams, lams + 1j * h, lams - 1j * h]
         cases.append((nodes, corners, known, P.args))
+        status, _, _ = compiled.winding(za, zb, known, 0.2, 1, 2048, stability._GK_X, stability._GK_WK,
+                                        stability._GK_WG, *P.args)
+        first += status == 0
     out = {}
 
     def run(way):
+        if way == "refine":
+            for lams, V, args in starts:
+                compiled.refine(lams, V, *args, 30)
+            return
         res = []
         for nodes, corners, known, args in cases:
             if way == "nodes":
@@ -172,11 +197,14 @@ def bench_certificate_batch(curve):
                 res.append((g[:nodes.size], sign[nodes.size:]))
         out[way] = res
 
-    times = alternately(run, ("nodes", "batch"))
+    times = alternately(run, ("nodes", "batch", "refine"))
     assert all(np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1]) for a, b in zip(out["nodes"], out["batch"]))
     print(f"certificate's first level at the {len(cases)} states: node by node {times['nodes'] * 1e3:.1f} ms, "
-          f"in one batch {times['batch'] * 1e3:.1f} ms (the same bits)", flush=True)
-    return times["nodes"] / times["batch"]
+          f"in one batch {times['batch'] * 1e3:.1f} ms (the same bits); it settles the certificate "
+          f"of {first} of them, {times['batch'] / len(cases) * 1e6:.1f} µs a state; the Newton refinement of "
+          f"the previous state's roots {times['refine'] / len(starts) * 1e6:.1f} µs a state", flush=True)
+    return (times["nodes"] / times["batch"], times["batch"] / len(cases) * 1e6, first,
+            times["refine"] / len(starts) * 1e6)
 
 
 def bench_certificate_edge():
@@ -309,7 +337,7 @@ def main():
     assert n_share == len(coarse.x)
     fl_us, fl_speed = bench_floquet(coarse)
     res_speed = bench_residual(coarse)
-    batch_speed = bench_certificate_batch(coarse)
+    batch_speed, cert_us, cert_first, refine_us = bench_certificate_batch(coarse)
     edge_us, edge_speed = bench_certificate_edge()
     speed_sim, sim = bench_simulation(m2, curve, t_hb)
     speed_ph, ph = bench_pyharm()
@@ -321,6 +349,8 @@ def main():
                       "floquet_point_us": round(fl_us, 1), "floquet_kernel_speedup": float(f"{fl_speed:.3g}"),
                       "residual_kernel_speedup": float(f"{res_speed:.3g}"),
                       "certificate_batch_speedup": float(f"{batch_speed:.3g}"),
+                      "certificate_point_us": round(cert_us, 1), "certificate_first_level_states": cert_first,
+                      "refine_point_us": round(refine_us, 1),
                       "superharmonic_floquet_point_us": round(edge_us, 1),
                       "certificate_edge_speedup": float(f"{edge_speed:.3g}"),
                       "speedup_vs_simulation": float(f"{speed_sim:.3g}"),
