@@ -13,7 +13,9 @@ Everything is measured here, in one run, one after the other (best of ``REPEAT``
   that trimming Python cannot go below (``hb_map_points_per_s`` ≥ 1000 is 1.31 s for its
   1312 points);
 * ``scaling_2_workers``: serial time / time on a ``ProcessPoolExecutor(2)`` for that HB map
-  (target ≥ 1.7 on 2 cores); the pool is started before the clock;
+  (target ≥ 1.7 on 2 cores); the pool is started before the clock, and the serial and pool
+  runs alternate round by round (best of 3 each; ``hb_map_points_per_s`` is from the same
+  serial runs), so that the machine's drift between minutes does not enter the ratio;
 * ``dask_overhead``: time on a 2-worker ``distributed.LocalCluster`` (one thread each) /
   time on the process pool, for the same map (target ≤ 1.3); the cluster is started, and
   its workers have imported fracpipe, before the clock.
@@ -135,10 +137,23 @@ def main():
     args = ("primary", ("sigma", sig), ("F", Fs))
     kw = dict(params=P, method="hb", progress=False)
     maps.stable_count("primary", ("sigma", sig), ("F", Fs[:1]), params=P, method="hb")     # warm-up
-    serial, t_serial = best(lambda: maps.stable_count(*args, **kw))
+    # serial and on the pool in turn, round by round (best of 3 each), so that a machine whose
+    # speed drifts between minutes slows both alike and the scaling compares like with like
+    found = {}
+    with concurrent.futures.ProcessPoolExecutor(2) as ex:
+        list(ex.map(_warm, range(4), chunksize=1))
+
+        def run(way):
+            found[way] = maps.stable_count(*args, executor=ex if way == "pool" else None, **kw)
+
+        times = alternately(run, ("serial", "pool"), repeat=3)
+    serial, pool = found["serial"], found["pool"]
+    t_serial, t_pool = times["serial"], times["pool"]
     n_hb = serial.count.size
     print(f"HB map {Fs.size} x {sig.size}, serial: {t_serial:.2f} s, {n_hb / t_serial:.3g} points/s; "
           f"agrees with the MMS map on {np.mean(serial.count == maps.stable_count(*args, params=P).count) * 100:.1f} %",
+          flush=True)
+    print(f"HB map on a ProcessPoolExecutor(2), in the same rounds: {t_pool:.2f} s, scaling {t_serial / t_pool:.2f}",
           flush=True)
     with kernels_timed() as spent:
         t0 = time.perf_counter()
@@ -150,10 +165,6 @@ def main():
     print(f"HB map with its kernels timed: {t_timed:.2f} s, of which {inside:.2f} s inside the compiled kernels "
           f"({', '.join(f'{k} {v:.2f}' for k, v in top)}): at most {n_hb / inside:.3g} points/s "
           f"with every line of Python free", flush=True)
-    with concurrent.futures.ProcessPoolExecutor(2) as ex:
-        list(ex.map(_warm, range(4), chunksize=1))
-        pool, t_pool = best(lambda: maps.stable_count(*args, executor=ex, **kw))
-    print(f"HB map on a ProcessPoolExecutor(2): {t_pool:.2f} s, scaling {t_serial / t_pool:.2f}", flush=True)
     from distributed import Client, LocalCluster
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
             Client(cluster) as client:
