@@ -177,8 +177,8 @@ def bench_certificate_batch(curve):
         h = P.height
         known = np.r_[lams, lams + 1j * h, lams - 1j * h]
         cases.append((nodes, corners, known, P.args))
-        status, _, _ = compiled.winding(za, zb, known, 0.2, 1, 2048, stability._GK_X, stability._GK_WK,
-                                        stability._GK_WG, *P.args)
+        status, _, _ = compiled.winding(za, zb, known, stability._WIND_TOL, 1, stability._MAX_BAD, stability._GK_X,
+                                        stability._GK_WK, stability._GK_WG, *P.args)
         first += status == 0
     out = {}
 

@@ -621,7 +621,8 @@ def test_the_one_call_warm_start_is_the_step_by_step_path():
         eps = 0.5 * margin
         status, lams, V, cc, count = compiled.floquet_warm(
             prev._track[1], np.ascontiguousarray(prev._track[2]), 30, rho, P.height, eps, margin, 1e-6,
-            0.2, stability._MAX_LEVELS, 2048, stability._GK_X, stability._GK_WK, stability._GK_WG, *P.args)
+            stability._WIND_TOL, stability._MAX_LEVELS, stability._MAX_BAD, stability._GK_X, stability._GK_WK,
+            stability._GK_WG, *P.args)
         seen[status] += 1
         # the steps, with the module's own helpers
         l1, V1, ok = stability._refine(P, prev._track[1], prev._track[2], 30)

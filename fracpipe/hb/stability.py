@@ -83,6 +83,11 @@ MARGIN = 1e-8
 _N_CENTRES = 4
 #: halvings of one contour segment at most (down to 2**-30 of an edge)
 _MAX_LEVELS = 30
+#: the certificate's quadrature accepts a segment whose Kronrod and Gauss estimates of
+#: ∫ d log det T agree to this (its phase change is then taken exactly from det T at its ends)
+_WIND_TOL = 0.2
+#: segments still to halve, at most, before the certificate gives up on a level
+_MAX_BAD = 2048
 
 
 @dataclass(frozen=True)
@@ -466,7 +471,7 @@ def _dlogdet(P: _Hill, za, zb, known):
     return k, k - gg
 
 
-def _winding(P: _Hill, c, eps, rho, known=(), per_edge=1, tol=0.2):
+def _winding(P: _Hill, c, eps, rho, known=(), per_edge=1, tol=_WIND_TOL):
     """Number of roots of det T in (eps, rho) × (c, c + height) by the argument principle.
 
     (1/2πi)∮ d log f, f = det T / Π(λ − λ_j) deflated by the ``known`` roots and their copies
@@ -484,7 +489,7 @@ def _winding(P: _Hill, c, eps, rho, known=(), per_edge=1, tol=0.2):
     zb = np.concatenate([corners[e] + (corners[(e + 1) % 4] - corners[e]) * t[1:] for e in range(4)])
     if P.kernel == "numba":
         status, wind, est = compiled.winding(za, zb, np.ascontiguousarray(known, complex), float(tol),
-                                             _MAX_LEVELS, 2048, _GK_X, _GK_WK, _GK_WG, *P.args)
+                                             _MAX_LEVELS, _MAX_BAD, _GK_X, _GK_WK, _GK_WG, *P.args)
         if status:
             return None, _WINDING_FAILS[status]
         return _count(P, known, c, eps, rho, wind, est)
@@ -497,7 +502,7 @@ def _winding(P: _Hill, c, eps, rho, known=(), per_edge=1, tol=0.2):
         ok = np.abs(err) <= tol
         done_a.append(za[ok]); done_b.append(zb[ok]); done_I.append(I[ok])
         bad = ~ok
-        if not bad.any() or bad.sum() > 2048:
+        if not bad.any() or bad.sum() > _MAX_BAD:
             break
         zm = 0.5 * (za[bad] + zb[bad])
         za, zb = np.r_[za[bad], zm], np.r_[zm, zb[bad]]
@@ -769,7 +774,7 @@ def floquet(state, previous=None, newton_steps=30, kernel="numba") -> Floquet:
         # the whole warm path in one compiled call (status 2, an exactly singular T: NumPy's below)
         status, l1, V1, c1, n1 = compiled.floquet_warm(
             start[0], np.ascontiguousarray(start[1]), int(newton_steps), float(rho),
-            float(P.height), float(eps), float(margin), tol_same, 0.2, _MAX_LEVELS, 2048, _GK_X, _GK_WK,
+            float(P.height), float(eps), float(margin), tol_same, _WIND_TOL, _MAX_LEVELS, _MAX_BAD, _GK_X, _GK_WK,
             _GK_WG, *P.args)
         if status == 0:
             stable, reason = _verdict(P, l1, n1, None, margin)
