@@ -182,6 +182,7 @@ def hard_harmonic(Q, S, f0, *, F=None, Lambda=None, mode=None, tol=1e-12, maxite
     fixed_force = Lambda is None
     amp = np.broadcast_to(np.asarray(F if fixed_force else Lambda, float), (B,)).copy()
     P, c, ok, res = _start_and_newton(Q, S, f0, amp, fixed_force, mode, tol, maxiter, kernel)
+    reached = np.full(B, np.nan)                   # where the continuation in the amplitude stopped
     if not ok.all():  # continuation in the amplitude from the linear solution
         idx = np.flatnonzero(~ok)
         Qb = Q[idx]
@@ -190,6 +191,8 @@ def hard_harmonic(Q, S, f0, *, F=None, Lambda=None, mode=None, tol=1e-12, maxite
         for frac in np.linspace(0.02, 1.0, 50):
             Pb, cb = _rescale(Pb, cb, frac * amp[idx], fixed_force, mode)
             Pn, cn, okb, resb = _newton(Qb, S, f0, Pb, cb, fixed_force, mode, tol, maxiter, kernel)
+            died = alive & ~okb   # the residual and the amplitude where each member stopped
+            res[idx[died]], reached[idx[died]] = resb[died], frac * amp[idx[died]]
             alive &= okb          # a member whose small state folds away on the way is left to the scan
             Pb, cb = np.where(alive[:, None], Pn, Pb), np.where(alive, cn, cb)
             res[idx] = np.where(alive, resb, res[idx])
@@ -200,12 +203,14 @@ def hard_harmonic(Q, S, f0, *, F=None, Lambda=None, mode=None, tol=1e-12, maxite
         Pb, okb, resb = _smallest_state(Q[idx], S, f0, amp[idx], tol, maxiter, kernel=kernel)
         P[idx[okb]] = Pb[okb]
         ok[idx] = okb
-        res[idx] = resb
+        res[idx], reached[idx] = resb, np.nan
     if not ok.all():
         i = int(np.flatnonzero(~ok)[0])
         what = "F" if fixed_force else "Lambda"
+        where = ("" if not np.isfinite(reached[i]) else
+                 f" where the continuation in {what} from the linear response stopped, at {what}={reached[i]:.6g}")
         raise ValueError(f"the hard-excitation harmonic balance did not converge at member {i} "
-                         f"({what}={amp[i]:.6g}): scaled residual {float(res[i]):.2e} > {tol:g} (the forced "
+                         f"({what}={amp[i]:.6g}): scaled residual {float(res[i]):.2e} > {tol:g}{where} (the forced "
                          "response at Omega folds there, e.g. next to another mode's natural frequency, "
                          "where the secondary-resonance expansion does not apply; use method='hb')")
     return P, c
