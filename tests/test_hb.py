@@ -1,5 +1,6 @@
 """Harmonic balance: against shooting at alpha = 1, the exact linear response, the multiple
 scales as eps -> 0, and the time integration (stability verdicts)."""
+import re
 import sys
 import warnings
 
@@ -178,6 +179,12 @@ def test_continuation_in_a_parameter_and_in_force():
     assert br.states[-1].amplitude() == pytest.approx(direct.amplitude(), rel=1e-9)
     with pytest.warns(RuntimeWarning, match="cannot step on at beta"):
         hb.continue_curve(hb.solve(Model(Params(beta=0.95), n_modes=1), 20.0, 6.0), "beta", 1.2)
+    # stopped by the count of points: the warning says where, and what was not reached
+    with pytest.warns(RuntimeWarning, match=r"max_points=5 reached at alpha=(\S+), before alpha=0.9 ") as w:
+        short = hb.continue_curve(st, "alpha", 0.9, max_points=5)
+    at = float(re.search(r"reached at alpha=(\S+),", str(w[0].message)).group(1))
+    assert len(short.states) == 5 and short.stop_reason == str(w[0].message)
+    assert at == pytest.approx(short.values[-1], rel=1e-7) and 0.5 < at < 0.9
 
 
 @pytest.mark.parametrize("call, fragment", [

@@ -598,7 +598,8 @@ def continue_curve(state: PeriodicState, param="Omega", stop=None, *, ds=None, d
         elif its >= 7:
             ds *= 0.6
     else:
-        reason = f"max_points={max_points}"
+        reason = (f"max_points={max_points} reached at {param}={p:.8g}, before {param}={stop:.8g} or the bounds "
+                  f"[{lo:.8g}, {hi:.8g}]: the branch goes on (a larger max_points follows it further)")
     if reason not in ("reached stop", "left the bounds"):
         import warnings
         warnings.warn(reason, RuntimeWarning, stacklevel=2)
