@@ -131,6 +131,9 @@ def _simulate(res, along, span, *, F=None, sigma=None, n=15, settle_periods=SETT
     order = r.harmonic / r.period                  # the resonant component, in multiples of Ω
     measure_periods = (12 if r.period == 3 else 10) if measure_periods is None else \
         checks.integer(measure_periods, "measure_periods", 1)
+    if measure_periods % r.period:                 # each window a whole number of the response's periods
+        raise ValueError(f"measure_periods={measure_periods} must be a multiple of {r.period} for the {r.name} "
+                         f"resonance: its response repeats every {r.period} forcing periods")
     w = float(res.reduction.omega_n)
     lo, hi = checks.real_array(span, "sigma_range" if along == "sigma" else "F range", shape=(2,))
     if along == "sigma":

@@ -91,6 +91,13 @@ def test_the_convention_and_a_fixed_Lambda_belong_to_the_multiple_scales():
         primary(M2).frequency_response(150.0, (-0.4, 0.25), method="hb", settle_periods=3)
     with pytest.raises(ValueError, match="n is not used"):
         primary(M2).frequency_response(150.0, (-0.4, 0.25), 7, method="hb")
+    # a measuring window of the 1:3 subharmonic is whole periods of its response, before any run
+    # (it named an inner "order=0.333" that the call never had)
+    sb = subharmonic(Model(Params(u=3.0, alpha=0.5), n_modes=2), F=2000.0)
+    for call in (lambda: sb.frequency_response((2.0, 3.0), method="simulate", measure_periods=5),
+                 lambda: sb.force_response(2.0, 3000.0, method="simulate", measure_periods=10)):
+        with pytest.raises(ValueError, match="measure_periods=(5|10) must be a multiple of 3 for the subharmonic"):
+            call()
 
 
 def test_factories_take_keywords_after_mode():
