@@ -131,6 +131,7 @@ def cmd_curve(ns):
         _output(ns.csv, "--csv")
     p = _params(ns)
     model = Model(p, n_modes=ns.n_modes, supports=ns.supports)
+    ns.mode = model.require_mode(ns.mode)          # (before any method indexes the modes with it)
     kind, vs = ns.kind, ns.vs
     param_vs = vs in PARAM_FLAGS
     _curve_options(ns)

@@ -300,6 +300,11 @@ CLI = [
     ("curve-convention", ["curve", "primary", "--F", "10", "--convention", "bogus"], "convention"),
     ("curve-both", ["curve", "superharmonic", "--F", "10", "--Lambda", "1"], "Lambda"),
     ("curve-xi0-node", ["curve", "primary", "--F", "10", "--mode", "2", "--xi0", "0.5"], "xi0"),
+    # a mode beyond the model's, with the exact methods (an IndexError before the mode was checked)
+    ("curve-mode-3-hb", ["curve", "subharmonic", "--method", "hb", "--vs", "u", "--from", "0.5", "--to", "1",
+                         "--F", "50", "--mode", "3"], "mode=3 is outside the valid range"),
+    ("curve-mode-0-simulate", ["curve", "superharmonic", "--method", "simulate", "--vs", "sigma", "--n", "3",
+                               "--mode", "0"], "mode=0 is outside the valid range"),
     ("simulate-F-nan", ["simulate", "--F", "nan", "--Omega", "3"], "F"),
     ("simulate-Omega-negative", ["simulate", "--F", "1", "--Omega", "-3"], "Omega"),
     ("simulate-steps-2", ["simulate", "--F", "1", "--Omega", "3", "--steps", "2"], "steps"),
