@@ -16,11 +16,10 @@ integrators and numba load when a computation starts, not before the arguments a
 
 The last line is one JSON object.
 """
-import json
 import subprocess
 import sys
 
-from timing import alternately
+from timing import alternately, emit
 
 EAGER = ("import fracpipe.model.fractional, fracpipe.model.linear, fracpipe.mms.primary, "
          "fracpipe.mms.subharmonic, fracpipe.mms.superharmonic, fracpipe.mms.free, fracpipe.simulate; "
@@ -44,7 +43,7 @@ def main():
     out["cli_lazy_speedup"] = float(f"{times['cli_eager_error_s'] / times['cli_error_s']:.3g}")
     for k, v in out.items():
         print(f"{k:22s} {v}")
-    print(json.dumps(out))
+    emit(out)
 
 
 if __name__ == "__main__":

@@ -30,7 +30,6 @@ integrators.  It runs in a fresh interpreter on a copy of the package without an
 The last line is one JSON object.
 """
 import argparse
-import json
 import pathlib
 import shutil
 import subprocess
@@ -41,7 +40,7 @@ import time
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
-from timing import revision_package  # noqa: E402
+from timing import emit, revision_package  # noqa: E402
 
 WORKLOAD = r'''
 import warnings
@@ -136,7 +135,7 @@ def main():
     if args.against is not None:
         out["against_cold_s"] = round(cold[args.against], 1)
         out["ratio"] = round(cold[args.against] / cold["this"], 2)
-    print(json.dumps(out))
+    emit(out)
 
 
 if __name__ == "__main__":

@@ -32,7 +32,7 @@ import numpy as np
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
-from timing import fresh_runner, revision_package  # noqa: E402
+from timing import emit, fresh_runner, revision_package  # noqa: E402
 
 RUN = r'''
 import hashlib, json, time
@@ -115,7 +115,7 @@ def main():
                    exponent_change=float(f"{change:.2g}"),
                    **{"against_" + q: round(best["against"][q], 4 if q == "curve_s" else 1) for q in keys},
                    **{q.rsplit("_", 1)[0] + "_ratio": round(best["against"][q] / best["this"][q], 2) for q in keys})
-    print(json.dumps(out))
+    emit(out)
 
 
 if __name__ == "__main__":

@@ -61,14 +61,13 @@ Everything is measured here, in one process, one after the other; nothing is ext
 
 The last line is one JSON object.
 """
-import json
 import time
 
 import numpy as np
 
 from fracpipe import Model, Params, hb, primary
 from fracpipe.simulate import steady_response
-from timing import alternately, best_of, kernels_timed
+from timing import alternately, best_of, emit, kernels_timed
 
 BASE = Params(eps=0.005, gamma=1.0, chi=1.0, eta_bar=1.0, beta=0.7, u=2.0, alpha=0.3, xi0=0.5)
 F_P, SIGMA = 150.0, (-0.4, 0.25)
@@ -342,7 +341,7 @@ def main():
     speed_sim, sim = bench_simulation(m2, curve, t_hb)
     speed_ph, ph = bench_pyharm()
     print(f"speedup vs simulation {speed_sim:.0f}; per point vs pyHarm {speed_ph:.1f}")
-    print(json.dumps({"hb_curve_2mode_s": round(t_coarse, 3), "hb_curve_points": len(coarse.x),
+    emit({"hb_curve_2mode_s": round(t_coarse, 3), "hb_curve_points": len(coarse.x),
                       "hb_point_us": round(t_coarse / len(coarse.x) * 1e6, 1),
                       "hb_kernel_point_us": round(kernel_us, 1), "hb_python_point_us": round(python_us, 1),
                       "hb_curve_default_step_s": round(t_hb, 3), "hb_curve_default_step_points": len(curve.x),
@@ -356,7 +355,7 @@ def main():
                       "speedup_vs_simulation": float(f"{speed_sim:.3g}"),
                       "speedup_vs_pyharm": float(f"{speed_ph:.3g}"),
                       "simulation": sim, "pyharm": {k: (float(f"{v:.4g}") if isinstance(v, float) else v)
-                                                    for k, v in ph.items()}}))
+                                                    for k, v in ph.items()}})
 
 
 if __name__ == "__main__":

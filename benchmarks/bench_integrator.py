@@ -19,7 +19,6 @@ trapezoidal rule) gets an exact solve of its (linear) implicit equation and
 ``dtinit = h`` (without it ``evolve`` estimates a first step of ~50 h, which caps the
 accuracy at ~5e-6); fodeint is used as documented.  The last line is one JSON object.
 """
-import json
 from dataclasses import dataclass
 
 import numpy as np
@@ -27,7 +26,7 @@ import pymittagleffler as pml
 
 from fracpipe import Model, Params, integrate
 from fracpipe.simulate.cq import relaxation
-from timing import best_of
+from timing import best_of, emit
 from fracpipe.simulate.gl import gl_weights
 
 LAM, T = 1.0, 1.0
@@ -137,10 +136,10 @@ def main():
     print(f"2-mode Galerkin system, fracpipe CQ: N=2^16 {tN[16]:.3f} s, 2^18 {tN[18]:.3f} s, 2^20 {tN[20]:.3f} s; "
           f"growth per 4x N: {tN[18] / tN[16]:.2f}, {tN[20] / tN[18]:.2f}")
     best_peer = min(min(speedups["pycaputo"]), min(speedups["fodeint"]))
-    print(json.dumps({"t_2mode_2p20_s": round(tN[20], 3), "speedup_vs_best_peer_2p16": float(f"{best_peer:.3g}"),
+    emit({"t_2mode_2p20_s": round(tN[20], 3), "speedup_vs_best_peer_2p16": float(f"{best_peer:.3g}"),
                       "order_min": round(min(orders.values()), 3), "growth_per_4x": round(growth, 2),
                       "orders": {str(k): round(v, 3) for k, v in orders.items()},
-                      "speedup_vs_gl_plain_2p16_min": float(f"{min(speedups['gl_plain']):.3g}")}))
+                      "speedup_vs_gl_plain_2p16_min": float(f"{min(speedups['gl_plain']):.3g}")})
 
 
 if __name__ == "__main__":

@@ -37,13 +37,12 @@ Everything is measured here, in one run, one after the other (best of ``REPEAT``
 The three HB maps are checked to be identical.  The last line is one JSON object.
 """
 import concurrent.futures
-import json
 import time
 
 import numpy as np
 
 from fracpipe import Params, maps
-from timing import alternately, best_of, kernels_timed
+from timing import alternately, best_of, emit, kernels_timed
 
 P = Params(alpha=0.3)
 REPEAT = 2
@@ -176,13 +175,13 @@ def main():
     print(f"identical maps on the three executors: {same}")
     merge, t_sub = bench_phase_merge()
     rows, t_rows = bench_grid_rows()
-    print(json.dumps({"mms_map_points_per_s": float(f"{n_mms / t_mms:.3g}"),
+    emit({"mms_map_points_per_s": float(f"{n_mms / t_mms:.3g}"),
                       "hb_map_points_per_s": float(f"{n_hb / t_serial:.3g}"),
                       "scaling_2_workers": round(t_serial / t_pool, 2), "dask_overhead": round(t_dask / t_pool, 2),
                       "identical": same, "hb_map_serial_s": round(t_serial, 2),
                       "hb_map_kernel_s": round(inside, 2), "mms_map_s": round(t_mms, 3),
                       "hb_sub_map_s": round(t_sub, 2), "phase_merge_speedup": round(merge, 2),
-                      "grid_rows_s": round(t_rows, 2), "grid_rows_speedup": round(rows, 2)}))
+                      "grid_rows_s": round(t_rows, 2), "grid_rows_speedup": round(rows, 2)})
 
 
 if __name__ == "__main__":

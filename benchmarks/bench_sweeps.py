@@ -38,7 +38,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
-from timing import alternately, fresh_runner, revision_package  # noqa: E402
+from timing import alternately, emit, fresh_runner, revision_package  # noqa: E402
 
 FIGURES = (6, 7, 14, 15, 22, 23)
 FIGURE_RUN = r'''
@@ -173,7 +173,7 @@ def main():
                    against_one_detuning_hard_us=round(detuning["against"][0], 1),
                    one_detuning_coefficients_us=round(detuning["this"][1], 1),
                    against_one_detuning_coefficients_us=round(detuning["against"][1], 1))
-    print(json.dumps(out))
+    emit(out)
 
 
 if __name__ == "__main__":

@@ -6,10 +6,10 @@ quotes OSCILATE (sympy multiple scales, no fractional terms) at about 24 s for a
 superharmonic and 35 s for a subharmonic Duffing case; that package is not
 installed here, so no ratio against it is claimed.
 """
-import json
 import time
 
 from fracpipe.mms.symbolic import PRIMARY, SUBHARMONIC, SUPERHARMONIC, audit, multiple_scales
+from timing import emit
 
 
 def main():
@@ -28,9 +28,9 @@ def main():
         print(f"{k:36s} {v:8.3f} s")
     total = times["primary"] + times["superharmonic"] + times["subharmonic"]
     print(f"{'three single-mode resonances, total':36s} {total:8.3f} s (target < 10 s)")
-    print(json.dumps({"t_primary_s": round(times["primary"], 3), "t_superharmonic_s": round(times["superharmonic"], 3),
+    emit({"t_primary_s": round(times["primary"], 3), "t_superharmonic_s": round(times["superharmonic"], 3),
                       "t_subharmonic_s": round(times["subharmonic"], 3), "t_three_total_s": round(total, 3),
-                      "t_audit_s": round(times["audit_all_printed_equations"], 3)}))
+                      "t_audit_s": round(times["audit_all_printed_equations"], 3)})
 
 
 if __name__ == "__main__":

@@ -11,6 +11,31 @@ import time
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 
+def machine() -> str:
+    """The machine a run was made on, as its last line reports it: the CPU's model name, the
+    cores this process may use and the memory (``/proc`` on Linux; the platform's own words
+    elsewhere)."""
+    import platform
+    cpu = platform.processor() or platform.machine()
+    memory = ""
+    try:
+        with open("/proc/cpuinfo") as fh:
+            cpu = next(ln.split(":", 1)[1].strip() for ln in fh if ln.startswith("model name"))
+        with open("/proc/meminfo") as fh:
+            kb = next(int(ln.split()[1]) for ln in fh if ln.startswith("MemTotal"))
+        memory = f", {kb / 2**20:.0f} GiB"
+    except (OSError, StopIteration, ValueError):
+        pass
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    return f"{cpu}, {cores} cores{memory}"
+
+
+def emit(result: dict) -> None:
+    """Print a run's result as its last line: one JSON object, with the :func:`machine` added."""
+    import json
+    print(json.dumps({**result, "machine": machine()}))
+
+
 def best_of(fn, *args, repeat=1):
     """``(fn(*args), seconds)``: the result of the last run and the shortest of ``repeat`` runs."""
     best, out = float("inf"), None
