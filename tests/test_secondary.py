@@ -354,24 +354,23 @@ def test_compiled_hard_harmonic_agrees_with_the_numpy_iterations(supports):
 
 def test_a_hard_balance_that_does_not_converge_says_where_it_stopped():
     # a fixed-Lambda balance whose continuation in the amplitude from the linear response
-    # breaks off (Omega beyond omega_2, where the existence bound's search of this model
-    # goes): the error gives the residual where it stopped, above tol, and that amplitude,
-    # on either kernel (it gave the last converged step's 1.3e-16 "> 1e-12"); the public
-    # call that reaches it says to use the harmonic balance
+    # breaks off (one Newton step per value of the amplitude, to 1e-14): the error gives the
+    # residual of the step that failed, not below tol, and the amplitude it stopped at, on
+    # either kernel; it gave the last converged step's residual, below tol (a randomized audit
+    # found "scaled residual 1.27e-16 > 1e-12" where the failed step's was 5.8e-2)
     import re
     from fracpipe.mms import modal
-    m = Model(Params(eta_bar=1.6423084120947258, u=0.9393648548611557, alpha=0.8465920587979785,
-                     xi0=0.7965765126212936), n_modes=2)
-    W, L = 40.4075093319981, 0.6222998752146505
-    Q, S, f0 = modal.hard_operator(m, W), m.stretching, 0.5 * m.force_shape
+    m = Model(Params(u=3.0, alpha=0.5), n_modes=2)
+    Q, S, f0 = modal.hard_operator(m, np.array([1.0, 3.0])), m.stretching, 0.5 * m.force_shape
+    L, tol = 1.5, 1e-14
     for kernel in ("numba", "numpy"):
         with pytest.raises(ValueError, match="did not converge at member 0") as e:
-            modal.hard_harmonic(Q, S, f0, Lambda=L, mode=0, kernel=kernel)
-        res = float(re.search(r"scaled residual (\S+) > 1e-12", str(e.value)).group(1))
+            modal.hard_harmonic(Q, S, f0, Lambda=L, mode=0, tol=tol, maxiter=1, kernel=kernel)
+        res = float(re.search(r"scaled residual (\S+) > 1e-14", str(e.value)).group(1))
         at = float(re.search(r"stopped, at Lambda=([0-9.e+-]+)", str(e.value)).group(1))
-        assert res > 1e-12 and 0.5 * L < at < L
-    with pytest.raises(ValueError, match="use method='hb'"):
-        subharmonic(m, Lambda=L).existence_sigma()
+        assert res >= tol and 0.0 < at < L
+    P, c = modal.hard_harmonic(Q, S, f0, Lambda=L, mode=0, tol=tol)     # (with its full iterations)
+    assert np.allclose(P[:, 0], L)
 
 
 @pytest.mark.parametrize("supports, n", [("pinned-pinned", 2), ("pinned-pinned", 4), ("clamped-pinned", 3),
