@@ -53,6 +53,9 @@ class Branch:
     folds : tuple of PeriodicState
         The states at the folds of the parameter (located to the corrector tolerance).
     stop_reason : str
+        Why the continuation stopped: ``"reached stop"``, ``"left the bounds"``, or, with a
+        RuntimeWarning of the same text, ``"max_points=N reached at …"`` or why the parameter
+        could not step on (a subharmonic branch joins its two directions' reasons with ``"; "``).
     fold_index : tuple of int
         Fold i lies on the branch between ``states[fold_index[i]]`` and the next state.
     breaks : tuple of int
