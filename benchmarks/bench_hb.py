@@ -342,20 +342,20 @@ def main():
     speed_ph, ph = bench_pyharm()
     print(f"speedup vs simulation {speed_sim:.0f}; per point vs pyHarm {speed_ph:.1f}")
     emit({"hb_curve_2mode_s": round(t_coarse, 3), "hb_curve_points": len(coarse.x),
-                      "hb_point_us": round(t_coarse / len(coarse.x) * 1e6, 1),
-                      "hb_kernel_point_us": round(kernel_us, 1), "hb_python_point_us": round(python_us, 1),
-                      "hb_curve_default_step_s": round(t_hb, 3), "hb_curve_default_step_points": len(curve.x),
-                      "floquet_point_us": round(fl_us, 1), "floquet_kernel_speedup": float(f"{fl_speed:.3g}"),
-                      "residual_kernel_speedup": float(f"{res_speed:.3g}"),
-                      "certificate_batch_speedup": float(f"{batch_speed:.3g}"),
-                      "certificate_point_us": round(cert_us, 1), "certificate_first_level_states": cert_first,
-                      "refine_point_us": round(refine_us, 1),
-                      "superharmonic_floquet_point_us": round(edge_us, 1),
-                      "certificate_edge_speedup": float(f"{edge_speed:.3g}"),
-                      "speedup_vs_simulation": float(f"{speed_sim:.3g}"),
-                      "speedup_vs_pyharm": float(f"{speed_ph:.3g}"),
-                      "simulation": sim, "pyharm": {k: (float(f"{v:.4g}") if isinstance(v, float) else v)
-                                                    for k, v in ph.items()}})
+           "hb_point_us": round(t_coarse / len(coarse.x) * 1e6, 1),
+           "hb_kernel_point_us": round(kernel_us, 1), "hb_python_point_us": round(python_us, 1),
+           "hb_curve_default_step_s": round(t_hb, 3), "hb_curve_default_step_points": len(curve.x),
+           "floquet_point_us": round(fl_us, 1), "floquet_kernel_speedup": float(f"{fl_speed:.3g}"),
+           "residual_kernel_speedup": float(f"{res_speed:.3g}"),
+           "certificate_batch_speedup": float(f"{batch_speed:.3g}"),
+           "certificate_point_us": round(cert_us, 1), "certificate_first_level_states": cert_first,
+           "refine_point_us": round(refine_us, 1),
+           "superharmonic_floquet_point_us": round(edge_us, 1),
+           "certificate_edge_speedup": float(f"{edge_speed:.3g}"),
+           "speedup_vs_simulation": float(f"{speed_sim:.3g}"),
+           "speedup_vs_pyharm": float(f"{speed_ph:.3g}"),
+           "simulation": sim, "pyharm": {k: (float(f"{v:.4g}") if isinstance(v, float) else v)
+                                         for k, v in ph.items()}})
 
 
 if __name__ == "__main__":

@@ -137,9 +137,9 @@ def main():
           f"growth per 4x N: {tN[18] / tN[16]:.2f}, {tN[20] / tN[18]:.2f}")
     best_peer = min(min(speedups["pycaputo"]), min(speedups["fodeint"]))
     emit({"t_2mode_2p20_s": round(tN[20], 3), "speedup_vs_best_peer_2p16": float(f"{best_peer:.3g}"),
-                      "order_min": round(min(orders.values()), 3), "growth_per_4x": round(growth, 2),
-                      "orders": {str(k): round(v, 3) for k, v in orders.items()},
-                      "speedup_vs_gl_plain_2p16_min": float(f"{min(speedups['gl_plain']):.3g}")})
+           "order_min": round(min(orders.values()), 3), "growth_per_4x": round(growth, 2),
+           "orders": {str(k): round(v, 3) for k, v in orders.items()},
+           "speedup_vs_gl_plain_2p16_min": float(f"{min(speedups['gl_plain']):.3g}")})
 
 
 if __name__ == "__main__":

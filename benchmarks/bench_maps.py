@@ -176,12 +176,12 @@ def main():
     merge, t_sub = bench_phase_merge()
     rows, t_rows = bench_grid_rows()
     emit({"mms_map_points_per_s": float(f"{n_mms / t_mms:.3g}"),
-                      "hb_map_points_per_s": float(f"{n_hb / t_serial:.3g}"),
-                      "scaling_2_workers": round(t_serial / t_pool, 2), "dask_overhead": round(t_dask / t_pool, 2),
-                      "identical": same, "hb_map_serial_s": round(t_serial, 2),
-                      "hb_map_kernel_s": round(inside, 2), "mms_map_s": round(t_mms, 3),
-                      "hb_sub_map_s": round(t_sub, 2), "phase_merge_speedup": round(merge, 2),
-                      "grid_rows_s": round(t_rows, 2), "grid_rows_speedup": round(rows, 2)})
+           "hb_map_points_per_s": float(f"{n_hb / t_serial:.3g}"),
+           "scaling_2_workers": round(t_serial / t_pool, 2), "dask_overhead": round(t_dask / t_pool, 2),
+           "identical": same, "hb_map_serial_s": round(t_serial, 2),
+           "hb_map_kernel_s": round(inside, 2), "mms_map_s": round(t_mms, 3),
+           "hb_sub_map_s": round(t_sub, 2), "phase_merge_speedup": round(merge, 2),
+           "grid_rows_s": round(t_rows, 2), "grid_rows_speedup": round(rows, 2)})
 
 
 if __name__ == "__main__":

@@ -29,8 +29,8 @@ def main():
     total = times["primary"] + times["superharmonic"] + times["subharmonic"]
     print(f"{'three single-mode resonances, total':36s} {total:8.3f} s (target < 10 s)")
     emit({"t_primary_s": round(times["primary"], 3), "t_superharmonic_s": round(times["superharmonic"], 3),
-                      "t_subharmonic_s": round(times["subharmonic"], 3), "t_three_total_s": round(total, 3),
-                      "t_audit_s": round(times["audit_all_printed_equations"], 3)})
+           "t_subharmonic_s": round(times["subharmonic"], 3), "t_three_total_s": round(total, 3),
+           "t_audit_s": round(times["audit_all_printed_equations"], 3)})
 
 
 if __name__ == "__main__":

@@ -191,11 +191,10 @@ def hard_harmonic(Q, S, f0, *, F=None, Lambda=None, mode=None, tol=1e-12, maxite
         for frac in np.linspace(0.02, 1.0, 50):
             Pb, cb = _rescale(Pb, cb, frac * amp[idx], fixed_force, mode)
             Pn, cn, okb, resb = _newton(Qb, S, f0, Pb, cb, fixed_force, mode, tol, maxiter, kernel)
-            died = alive & ~okb   # the residual and the amplitude where each member stopped
-            res[idx[died]], reached[idx[died]] = resb[died], frac * amp[idx[died]]
+            res[idx] = np.where(alive, resb, res[idx])          # (a member that fails here keeps this one)
+            reached[idx[alive & ~okb]] = frac * amp[idx[alive & ~okb]]
             alive &= okb          # a member whose small state folds away on the way is left to the scan
             Pb, cb = np.where(alive[:, None], Pn, Pb), np.where(alive, cn, cb)
-            res[idx] = np.where(alive, resb, res[idx])
         P[idx[alive]], c[idx[alive]] = Pb[alive], cb[alive]
         ok[idx[alive]] = True
     if fixed_force and not ok.all():
