@@ -147,6 +147,31 @@ def test_fractional_eigenvalue_satisfies_characteristic_equation():
         assert abs(np.linalg.det(Q)) < 1e-8 * abs(np.linalg.det(np.diag(m.c1)))
 
 
+def test_newton_landing_exactly_on_a_root_returns_it():
+    # at this u (α = 0.3, beyond the second divergence) Newton's method from the viscous
+    # estimate lands on a real root to the last bit, where Q(s) is exactly singular: numpy's
+    # LinAlgError escaped before 2026-12-21, from eigenvalues and every velocity sweep through it
+    m = Model(Params(alpha=0.3, u=6.37109375), n_modes=2)
+    s = linear.eigenvalues(m)
+    assert np.all(np.isfinite(s))
+    for root in s:                                  # each a root of det Q: Q(s) numerically singular
+        sv = np.linalg.svd(m.dynamic_stiffness(root), compute_uv=False)
+        assert sv[-1] <= 1e-9 * sv[0]
+    thr = linear.instability_thresholds(m, 7.0, n_grid=3)         # the grid of 3 bisects through it
+    assert len(thr) == 2
+
+
+def test_thresholds_stop_at_the_float_spacing():
+    # a tol below the spacing of floats near u: the bisection stops at two adjacent floats
+    # (it looped for ever before 2026-12-21) and finds the thresholds of the default tol
+    m = Model(Params(alpha=1.0, beta=0.2, eta_bar=1.0), n_modes=2)
+    fine = linear.instability_thresholds(m, 8.0, n_grid=40, tol=1e-300)
+    ref = linear.instability_thresholds(m, 8.0, n_grid=40)
+    assert [t.kind for t in fine] == [t.kind for t in ref] == ["divergence", "divergence"]
+    assert [t.u for t in fine] == pytest.approx([t.u for t in ref], abs=1e-9)
+    assert [t.u for t in fine] == pytest.approx(m.critical_velocities, abs=1e-9)
+
+
 def test_divergence_at_u_cr1():
     base = Model(Params(alpha=1.0, beta=0.2, eta_bar=1.0))
     uc = base.u_cr1

@@ -68,7 +68,10 @@ def eigenvalues(model: Model, *, tol=1e-13, maxiter=50) -> np.ndarray:
             continue
         for _ in range(maxiter):
             Q, dQ = model.dynamic_stiffness(s, derivative=True)
-            step = 1.0 / np.trace(np.linalg.solve(Q, dQ))
+            try:
+                step = 1.0 / np.trace(np.linalg.solve(Q, dQ))
+            except np.linalg.LinAlgError:
+                break            # Q(s) exactly singular: Newton's method has landed on the root
             s = s - step
             if abs(step) <= tol * max(1.0, abs(s)):
                 break
@@ -145,7 +148,7 @@ def instability_thresholds(model: Model, u_max: float, n_grid: int = 400, tol: f
     each change is bisected; the crossing eigenvalue classifies the event.
     """
     _model(model)
-    u_max = checks.real(u_max, "u_max", 0.0, lo_open=True)
+    u_max = checks.real(u_max, "u_max", 0.0, checks.FLOAT_LIMIT, lo_open=True)
     n_grid = checks.integer(n_grid, "n_grid", 2, 100_000)
     tol = checks.real(tol, "tol", 0.0, lo_open=True)
 
@@ -163,6 +166,8 @@ def instability_thresholds(model: Model, u_max: float, n_grid: int = 400, tol: f
         c_lo = counts[i - 1]
         while hi - lo > tol:
             mid = 0.5 * (lo + hi)
+            if not lo < mid < hi:
+                break            # lo and hi adjacent floats: a tol below their spacing is met
             if n_unstable(mid)[0] == c_lo:
                 lo = mid
             else:
