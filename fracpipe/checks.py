@@ -169,14 +169,21 @@ def complex_array(value, name) -> np.ndarray:
 
 
 def choice(value, name, options):
-    """``value`` if it is one of ``options`` (compared as given), else a ValueError listing them."""
-    try:
-        ok = value in options
-    except TypeError:  # unhashable
-        ok = False
-    if not ok:
-        raise ValueError(f"{name}={show(value)} is not valid: choose one of {', '.join(map(repr, options))}")
-    return value
+    """The option that ``value`` equals (one of ``options``, of its type: ``np.str_("cq")`` is
+    ``"cq"``), else a ValueError listing them; an array, a list or any other value that is not
+    one option is refused, never compared element by element."""
+    for option in options:
+        if isinstance(value, type(option)) and value == option:
+            return option
+    raise ValueError(f"{name}={show(value)} is not valid: choose one of {', '.join(map(repr, options))}")
+
+
+def flag(value, name) -> bool:
+    """``value`` as a bool if it is True or False (a NumPy bool too), else a ValueError: a
+    number, a string or an array is not taken for its truth value."""
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    raise ValueError(f"{name}={show(value)} must be True or False")
 
 
 def broadcast(**arrays):

@@ -290,7 +290,7 @@ class ResponseCurve:
         computed the curve; ``extra=True`` appends the :attr:`extra` columns (empty on the fold
         rows).  ``path`` and ``header`` as for :meth:`Branches.to_csv`.
         """
-        names = sorted(self.extra) if extra else []
+        names = sorted(self.extra) if checks.flag(extra, "extra") else []
         cols = [np.asarray(self.extra[k], float) for k in names]
         rows = [(float(x), float(a), "" if u else int(s), "curve", *(float(c[i]) for c in cols))
                 for i, (x, a, s, u) in enumerate(zip(self.x, self.a, self.stable, self.undetermined))]

@@ -108,6 +108,7 @@ class Map:
         """The count as coloured cells with the boundaries (fold lines, existence bounds) drawn,
         in the book's style; returns the axes."""
         from .figures import style
+        colorbar = checks.flag(colorbar, "colorbar")
         if ax is None:
             _, ax = style.figure()
         levels = np.arange(-0.5, max(3, int(self.count.max()) + 1) + 0.5)

@@ -40,6 +40,8 @@ import sys
 import time
 import warnings
 
+from . import checks
+
 __all__ = ["map_items", "check_executor", "workers_of"]
 
 #: chunks per worker when ``chunksize`` is not given
@@ -109,6 +111,8 @@ def _run_chunk(fn, items, indices, batch=None):
 
 
 def _progress_bar(total, desc, progress):
+    if progress is not None:
+        progress = checks.flag(progress, "progress")
     if progress is False:
         return None
     try:                                   # a widget in notebooks when ipywidgets is there, text otherwise

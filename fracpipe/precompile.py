@@ -28,6 +28,8 @@ import sys
 import tempfile
 import time
 
+from . import checks
+
 __all__ = ["PARTS", "WATCHED", "precompile", "run_part", "is_warm"]
 
 #: the parts, each compiled in a process of its own (:func:`run_part`)
@@ -141,8 +143,7 @@ def precompile(parts=PARTS, *, force=False, timeout=900.0) -> dict:
         parts = None
     if parts is None or not all(isinstance(p, str) and p in PARTS for p in parts):
         raise ValueError(f"parts must be a sequence of parts among {', '.join(map(repr, PARTS))}")
-    if not isinstance(force, bool):
-        raise ValueError(f"force must be True or False, got {force!r}")
+    force = checks.flag(force, "force")
     if not (isinstance(timeout, (int, float)) and 0 < timeout <= 86400):
         raise ValueError(f"timeout must be a number of seconds in (0, 86400], got {timeout!r}")
     if not force and is_warm():

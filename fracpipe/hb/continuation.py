@@ -168,7 +168,13 @@ class Branch:
 
         ``x`` maps the parameter to the curve's abscissa (e.g. Ω → σ), ``name`` labels it.
         """
-        xmap = (lambda v: v) if x is None else x
+        xmap = (lambda v: v) if x is None else checks.function(x, "x")
+        name = checks.text(name, "name")
+        if self.states:
+            mode = self.states[0].model.require_mode(mode)
+            # every state has the harmonics 0 … its own H (the continuation raises H where needed)
+            H = min(s.n_harmonics for s in (*self.states, *self.folds))
+            harmonic = checks.integer(harmonic, "harmonic", 0, H)
         a = np.array([s.amplitude(mode, harmonic) for s in self.states])
         # a branch continued without verdicts: undetermined, not computed here one by one
         verdict = [s.stable if self.verdicts else None for s in self.states]
@@ -447,9 +453,7 @@ def continue_curve(state: PeriodicState, param="Omega", stop=None, *, ds=None, d
     if direction is not None and checks.real(direction, "direction") not in (1.0, -1.0):
         raise ValueError(f"direction={checks.show(direction)} must be +1 or -1 (the initial direction of {param})")
     sign = np.sign(stop - p0) if direction is None else float(direction)
-    if not isinstance(stability, (bool, np.bool_)):
-        raise ValueError(f"stability={checks.show(stability)} must be True or False")
-    prob = _Problem(state, param, bool(stability))
+    prob = _Problem(state, param, checks.flag(stability, "stability"))
     H = state.n_harmonics
     x = np.array(state.x, float)
     xs = max(float(np.max(np.abs(x))), 1e-12)

@@ -178,8 +178,7 @@ class Resonance:
         from .. import checks
         checks.integer(self.p, "p", 1, 9)
         checks.integer(self.q, "q", 1, 9)
-        if not isinstance(self.hard, (bool, np.bool_)):
-            raise ValueError(f"hard={self.hard!r} must be True or False")
+        checks.flag(self.hard, "hard")
 
 
 def _from_table(name):

@@ -77,7 +77,7 @@ def mode_shape(n, xi, derivative=0, supports="pinned-pinned"):
     supports : {"pinned-pinned", "clamped-pinned", "clamped-clamped"}
         The end conditions (ξ = 0 first).
     """
-    if supports != "pinned-pinned":
+    if modes.check_supports(supports) != "pinned-pinned":
         return modes.shape(n, xi, derivative, supports)
     n = checks.real_array(n, "n", 1.0)
     xi = checks.real_array(xi, "xi", 0.0, 1.0)
@@ -473,9 +473,7 @@ class Model:
 
         With ``derivative=True`` also returns :math:`Q'(s) = 2sI + G + \alpha C_3 s^{\alpha-1}`.
         """
-        if not isinstance(derivative, (bool, np.bool_)):
-            raise ValueError(f"derivative={checks.show(derivative)} must be True or False")
-        return self._dynamic(_complex(s), derivative)
+        return self._dynamic(_complex(s), checks.flag(derivative, "derivative"))
 
     def _fractional(self, s):
         a = self.params.alpha

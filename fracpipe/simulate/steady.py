@@ -142,8 +142,7 @@ def sweep(model: Model, F, Omegas, *, settle_periods=200, measure_periods=10, st
         raise ValueError(f"F and Omegas must be numbers or 1-D arrays, got shape {F.shape}")
     _check_step(model, float(Omegas.min()), checks.integer(steps_per_period, "steps_per_period", 4), "Omegas")
     check_executor(executor)
-    if not isinstance(chain, bool):
-        raise ValueError(f"chain={chain!r} must be True or False")
+    chain = checks.flag(chain, "chain")
     if chain and executor is not None:
         raise ValueError("chain=True continues each run from the previous one, so it cannot run on an executor: "
                          "pass chain=False for independent runs")
