@@ -18,6 +18,8 @@ import os
 import stat
 import tempfile
 
+from . import checks
+
 __all__ = ["check_path", "atomic", "write_text", "deliver"]
 
 
@@ -99,7 +101,8 @@ def atomic(path, name="path", binary=False):
 
 
 def write_text(path, text, name="path"):
-    """Write ``text`` to ``path`` atomically (:func:`atomic`)."""
+    """Write ``text`` (a string) to ``path`` atomically (:func:`atomic`)."""
+    checks.text(text, "text", none=False)
     with atomic(path, name) as fh:
         fh.write(text)
 

@@ -219,6 +219,38 @@ API = [
     ("curve-csv-is-dir", lambda: _curve().to_csv("/tmp"), "path"),
     ("branches-mismatch", lambda: Branches(np.zeros(3), np.zeros((2, 1)), np.zeros((2, 1), bool)), "a"),
     ("responsecurve-mismatch", lambda: ResponseCurve(np.zeros(3), np.zeros(2), np.zeros(2, bool)), "a"),
+    # ---- a choice or a flag given as an array (compared element by element before 2026-12-21:
+    # NumPy's "truth value of an array is ambiguous"), and the flags given as numbers or strings
+    ("supports-array", lambda: Model(P, supports=np.array(["pinned-pinned", "clamped-pinned"])), "supports"),
+    ("mode-shape-supports-array", lambda: mode_shape(1, 0.3, supports=np.array(["a", "b"])), "supports"),
+    ("supports-numpy-str-valid", lambda: Model(P, n_modes=1, supports=np.str_("clamped-pinned")).omega, None),
+    ("continue-param-array", lambda: hb.continue_curve(hb.solve(M1, 10.0, 3.0), np.array(["F", "u"]), 20.0),
+     "param"),
+    ("csv-extra-array", lambda: _curve().to_csv(extra=np.array([1, 2])), "extra"),
+    ("csv-extra-str", lambda: _curve().to_csv(extra="no"), "extra"),
+    ("map-progress-str", lambda: __import__("fracpipe.maps").maps.stable_count(
+        "primary", ("sigma", [0.0, 0.1]), ("F", [10.0]), n_modes=1, progress="no"), "progress"),
+    ("stiffness-derivative-int", lambda: M1.dynamic_stiffness(1j, derivative=1), "derivative"),
+    # ---- physical pipes whose dimensionless numbers overflow or divide by an underflow
+    ("pipe-L-huge", lambda: PhysicalPipe(E=1e9, E_star=1e7, alpha=0.3, I=1e-8, A=1e-4, L=1e300, M=0.5, m=1,
+                                         U=1, T=100).params, "L=1e+300"),
+    ("pipe-L-tiny", lambda: PhysicalPipe(E=1e9, E_star=1e7, alpha=0.3, I=1e-8, A=1e-4, L=1e-300, M=0.5, m=1,
+                                         U=1, T=100).params, "L=1e-300"),
+    ("pipe-curve-resonance-str", lambda: PhysicalPipe(E=1e9, E_star=1e7, alpha=0.3, I=1e-8, A=1e-4, L=1.0,
+                                                      M=0.5, m=1, U=1, T=100).curve(_curve(), "primary"),
+     "resonance"),
+    ("pipe-curve-xi-node", lambda: PhysicalPipe(E=1e9, E_star=1e7, alpha=0.3, I=1e-8, A=1e-4, L=1.0, M=0.5,
+                                                m=1, U=1, T=100).curve(_curve(), PR, xi=0.0), "xi=0.0"),
+    # ---- the parameter the user gave, not the one a helper takes
+    ("branch-curve-harmonic", lambda: hb.continue_curve(hb.solve(M1, 10.0, 3.0), "Omega", 3.05, max_points=5,
+                                                        stability=False).curve(harmonic=99), "harmonic=99"),
+    ("switch-a0-huge", lambda: hb.switch_to_subharmonic(hb.solve(M1, 300.0, 20.9), 1e300), "a0=1e+300"),
+    ("thresholds-u-max-huge", lambda: __import__("fracpipe.model.linear").model.linear.instability_thresholds(
+        M2, 1e300), "u_max=1e+300"),
+    ("steady-cos-shapes", lambda: __import__("fracpipe.model.fractional").model.fractional.steady_cos(
+        np.zeros(4), np.ones(2), 0.5), "omega (shape (2,))"),
+    ("write-text-none", lambda: __import__("fracpipe.output").output.write_text("/tmp/fracpipe-never.txt", None),
+     "text"),
 ]
 
 

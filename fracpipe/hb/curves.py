@@ -58,7 +58,7 @@ def switch_to_subharmonic(state: PeriodicState, a0, mode=1, n_phases=12) -> Peri
     """
     if not isinstance(state, PeriodicState) or state.period != 1:
         raise ValueError("state must be a period-1 fracpipe.hb.PeriodicState (the harmonic response)")
-    a0 = checks.real(a0, "a0", 0.0, lo_open=True)
+    a0 = checks.real(a0, "a0", 0.0, checks.FLOAT_LIMIT, lo_open=True)
     return solve(state.model, state.F, state.Omega, period=3, guess=a0, mode=mode, harmonic=1, n_phases=n_phases)
 
 
@@ -80,7 +80,7 @@ def subharmonic_states(state: PeriodicState, guesses, mode=1, n_phases=8) -> tup
     """
     if not isinstance(state, PeriodicState) or state.period != 1:
         raise ValueError("state must be a period-1 fracpipe.hb.PeriodicState (the harmonic response)")
-    g = checks.real_array(guesses, "guesses", 0.0, lo_open=True, ndim=1)
+    g = checks.real_array(guesses, "guesses", 0.0, checks.FLOAT_LIMIT, lo_open=True, ndim=1)
     a_ref = float(np.abs(state.harmonics).max())
     found = []
     for a0 in g:

@@ -34,6 +34,8 @@ def harmonic_factor(omega, alpha):
 def steady_cos(t, omega, alpha):
     r"""Steady-state (lower terminal −∞) derivative of cos(ωt): Re[(iω)^α e^{iωt}]."""
     t = checks.real_array(t, "t")
+    omega = checks.real_array(omega, "omega", 0.0)
+    t, omega = checks.broadcast(t=t, omega=omega)
     return np.real(harmonic_factor(omega, alpha) * np.exp(1j * omega * t))
 
 

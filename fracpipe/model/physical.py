@@ -124,12 +124,17 @@ class PhysicalPipe:
     @property
     def params(self) -> Params:
         """The dimensionless :class:`Params` (Eq. (10) with the corrected time scale)."""
+        # in NumPy's floats: a product that overflows is inf and a quotient by one that underflows
+        # is inf or NaN (where Python's floats raise), which Params refuses, naming the SI values
+        E, E_star, I, A, L, M, m, U, T = (np.float64(getattr(self, k)) for k in
+                                          ("E", "E_star", "I", "A", "L", "M", "m", "U", "T"))
         with np.errstate(all="ignore"):
-            beta = self.M / (self.M + self.m)
-            gamma = self.E * self.I / (self.T * self.L**2)
-            eta = self.E_star * self.I / (self.T * self.L**2) * self.time_scale ** (-self.alpha)
-            derived = dict(gamma=gamma, chi=self.E * self.A / (self.eps * self.T), eta_bar=eta / self.eps,
-                           beta=beta, u=self.U / self.speed_scale)
+            beta = M / (M + m)
+            gamma = E * I / (T * L**2)
+            eta = E_star * I / (T * L**2) * np.float64(self.time_scale) ** (-np.float64(self.alpha))
+            derived = dict(gamma=gamma, chi=E * A / (np.float64(self.eps) * T), eta_bar=eta / np.float64(self.eps),
+                           beta=beta, u=U / np.float64(self.speed_scale))
+        derived = {k: float(v) for k, v in derived.items()}
         try:
             return Params(eps=self.eps, alpha=self.alpha, xi0=self.xi0, **derived)
         except ValueError:
@@ -204,7 +209,16 @@ class PhysicalPipe:
         Only a curve versus the detuning σ can be converted (its x is mapped through
         ``resonance.Omega``); the amplitude is the displacement at ``xi`` (default an antinode).
         """
+        from ..curves import Branches, ResponseCurve
+        from ..mms.analysis import ResonanceAnalysis
+        checks.instance(curve, "curve", (ResponseCurve, Branches), "a fracpipe ResponseCurve or Branches")
+        checks.instance(resonance, "resonance", ResonanceAnalysis,
+                        "a resonance analysis (fracpipe.primary, superharmonic or subharmonic)")
         if curve.name != "sigma":
             raise ValueError(f"curve.name={curve.name!r}: only a curve versus sigma has a frequency axis")
-        return curve.converted(lambda s: self.hertz(resonance.Omega(s)), self.amplitude_scale(resonance.mode, xi),
+        scale = self.amplitude_scale(resonance.mode, xi)
+        if scale == 0.0:
+            raise ValueError(f"xi={checks.show(xi)} is a node of mode {resonance.mode} on {self.supports} ends: "
+                             f"its displacement is zero there; choose a point where the mode moves")
+        return curve.converted(lambda s: self.hertz(resonance.Omega(s)), scale,
                                name="frequency_Hz", a_name="displacement_m")
