@@ -40,6 +40,8 @@ def check_path(path, name="path") -> str:
         path = os.fsdecode(path)
     if not path:
         raise ValueError(f"{name}='' is not a file name")
+    if "\0" in path:
+        raise ValueError(f"{name}={path!r} contains a NUL character, which no file name can hold")
     if path.endswith(("/", os.sep)) or (os.altsep and path.endswith(os.altsep)):
         raise ValueError(f"{name}={path!r} ends in a path separator: give a file name, not a folder")
     if os.path.isdir(path):
@@ -55,11 +57,19 @@ def check_path(path, name="path") -> str:
             raise ValueError(f"{name}={path!r} is {kind}: only regular files are written")
         if not os.access(path, os.W_OK):
             raise ValueError(f"{name}={path!r} exists and is not writable")
-    parent = os.path.dirname(os.path.abspath(path))
+    # the folder as the system resolves it, "sub/.." included (abspath would drop a missing sub)
+    parent = os.path.dirname(path) or os.curdir
+    shown = parent if os.path.isabs(parent) else os.path.join(os.getcwd(), parent)
     if not os.path.isdir(parent):
-        raise ValueError(f"{name}={path!r}: the directory {parent!r} does not exist")
+        raise ValueError(f"{name}={path!r}: the directory {shown!r} does not exist")
     if not os.access(parent, os.W_OK | os.X_OK):
-        raise ValueError(f"{name}={path!r}: the directory {parent!r} is not writable")
+        raise ValueError(f"{name}={path!r}: the directory {shown!r} is not writable")
+    try:
+        longest = os.pathconf(parent, "PC_NAME_MAX")
+    except (OSError, ValueError, AttributeError):
+        longest = 255
+    if len(os.fsencode(os.path.basename(path))) > longest:
+        raise ValueError(f"{name}={path!r}: the file name is longer than the {longest} bytes its folder allows")
     return path
 
 
@@ -75,7 +85,8 @@ def atomic(path, name="path", binary=False):
     target = os.path.realpath(path) if os.path.islink(path) else path
     folder = os.path.dirname(os.path.abspath(target))
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{os.path.basename(target)}.", suffix=".part", dir=folder)
+        # (the start of the name only: a name near the folder's limit leaves room for the suffixes)
+        fd, tmp = tempfile.mkstemp(prefix=f".{os.path.basename(target)[:64]}.", suffix=".part", dir=folder)
     except OSError as e:
         raise OSError(e.errno, f"{name}={path!r} could not be written: {e.strerror}") from None
     try:

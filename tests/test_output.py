@@ -37,6 +37,20 @@ def test_policy_refuses_what_is_not_a_regular_file(tmp_path):
         _curve(10).to_csv(fifo)
 
 
+def test_names_the_system_would_refuse_are_refused_before_the_work(tmp_path, monkeypatch):
+    # (before 2026-12-21 these failed only when the file was written, after the computation:
+    # a NUL with "embedded null byte", "missing/../x" with ENOENT, a long name with ENAMETOOLONG)
+    monkeypatch.chdir(tmp_path)
+    for bad, why in (("a\0b.csv", "NUL"), ("missing/../x.csv", "does not exist"),
+                     ("x" * 300 + ".csv", "longer than")):
+        with pytest.raises(ValueError, match=why):
+            check_path(bad, "--csv")
+    # a name near the limit is written: the temporary file's name keeps only its start
+    near = "y" * (os.pathconf(tmp_path, "PC_NAME_MAX") - 4) + ".csv"
+    _curve(10).to_csv(near)
+    assert (tmp_path / near).read_text().startswith("sigma,a,stable,point") and not _leftovers(tmp_path)
+
+
 def test_an_interrupted_write_leaves_the_old_file(tmp_path):
     f = tmp_path / "out.csv"
     f.write_text("OLD\n")
