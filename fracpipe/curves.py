@@ -133,10 +133,23 @@ class Branches:
     @classmethod
     def stack(cls, x, rows, name, a_name="a"):
         """Branches from one (amplitudes, stable) pair of 1-D arrays per x, NaN-padded."""
-        width = max([len(r[0]) for r in rows] + [1])
-        a = np.full((len(rows), width), np.nan)
-        st = np.zeros((len(rows), width), bool)
-        for i, (ai, si) in enumerate(rows):
+        rows = list(rows)
+        pairs = []
+        for i, r in enumerate(rows):
+            try:
+                ai, si = r
+                ai, si = np.asarray(ai, float), np.asarray(si)
+                ok = ai.ndim == 1 and si.shape == ai.shape and (si.dtype.kind in "bi" or si.size == 0)
+            except (TypeError, ValueError):
+                ok = False
+            if not ok:
+                raise ValueError(f"rows[{i}] must be a pair (amplitudes, stable) of 1-D arrays of one length, "
+                                 f"the second of booleans; got {checks.show(r)}")
+            pairs.append((ai, si.astype(bool)))
+        width = max([len(ai) for ai, _ in pairs] + [1])
+        a = np.full((len(pairs), width), np.nan)
+        st = np.zeros((len(pairs), width), bool)
+        for i, (ai, si) in enumerate(pairs):
             a[i, : len(ai)] = ai
             st[i, : len(ai)] = si
         return cls(x=np.asarray(x, float), a=a, stable=st, name=name, a_name=a_name)

@@ -249,6 +249,9 @@ API = [
         M2, 1e300), "u_max=1e+300"),
     ("steady-cos-shapes", lambda: __import__("fracpipe.model.fractional").model.fractional.steady_cos(
         np.zeros(4), np.ones(2), 0.5), "omega (shape (2,))"),
+    ("branches-row-lengths", lambda: Branches.stack([1.0], [(np.array([1.0, 2.0]), np.array([True]))], "u"),
+     "rows[0]"),
+    ("branches-rebuilt-point-not-a-pair", lambda: Branches.rebuilt([1.0, 2.0], "u", lambda v: v), "rows[0]"),
     ("write-text-none", lambda: __import__("fracpipe.output").output.write_text("/tmp/fracpipe-never.txt", None),
      "text"),
 ]
