@@ -381,7 +381,7 @@ DS_MAP = 1 / 15
 
 
 def _hb_row(row):
-    from .hb.curves import frequency_branch
+    from .hb.curves import frequency_branch, mms_folds
     n = row.x.size
     if row.kind == "subharmonic":
         pts, prev = np.zeros((n, 2), int), ()
@@ -398,12 +398,9 @@ def _hb_row(row):
             # beyond the upper fold (estimated by the MMS, with a margin), so that a branch leaving
             # the window on top comes back inside it
             hi = row.x.max() + pad
-            try:
-                folds = _analysis(row, model, F, Lambda).frequency_folds(F)[0]
-                if len(folds):
-                    hi = max(hi, float(np.max(folds)) + 0.3 * abs(float(np.max(folds)) - row.x.min()) + pad)
-            except ValueError:
-                pass
+            folds = mms_folds(model, row.kind, row.mode, F, row.convention)[0]     # (frequency_branch's too)
+            if len(folds):
+                hi = max(hi, float(np.max(folds)) + 0.3 * abs(float(np.max(folds)) - row.x.min()) + pad)
             br = frequency_branch(model, F, (row.x.min() - pad, hi), kind=row.kind, mode=row.mode,
                                   ds_max=DS_MAP, stability=False)
             w = float(model.omega[row.mode - 1])

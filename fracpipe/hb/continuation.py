@@ -322,19 +322,33 @@ def _check_branch(branch, name):
 def _crossings(branch, value):
     """:func:`states_at`'s crossings as (position, state): the position is the index in
     ``branch._ordered`` of the state there, or of the first of the two it was landed between."""
+    return _crossings_all(branch, [value])[0]
+
+
+def _crossings_all(branch, values):
+    """:func:`_crossings` at each of ``values`` (floats), the masks of every value at once."""
     sts, v, piece = branch._ordered
-    tol = 1e-12 * max(1.0, abs(value))
-    d = v - value
+    values = np.asarray(values, float)
+    tol = 1e-12 * np.maximum(1.0, np.abs(values))[:, None]
+    d = v[None, :] - values[:, None]
     at = np.abs(d) <= tol
     # a state exactly there (an edge, a fold): once, unless the previous one was too
     first = at.copy()
-    first[1:] &= (piece[1:] != piece[:-1]) | ~at[:-1]
+    first[:, 1:] &= (piece[1:] != piece[:-1])[None, :] | ~at[:, :-1]
     # a crossing between two consecutive states of one piece, neither of them exactly there
-    cross = np.zeros(v.size, bool)
-    cross[:-1] = ~at[:-1] & ~at[1:] & (piece[1:] == piece[:-1]) & (d[:-1] * d[1:] < 0)
+    cross = np.zeros(d.shape, bool)
+    cross[:, :-1] = ~at[:, :-1] & ~at[:, 1:] & (piece[1:] == piece[:-1])[None, :] & (d[:, :-1] * d[:, 1:] < 0)
+    hits = first | cross
+    return [_landed(branch, sts, float(value), np.flatnonzero(hits[j]), first[j])
+            for j, value in enumerate(values.tolist())]
+
+
+def _landed(branch, sts, value, where, first):
+    """The crossings at ``value`` (positions ``where``; ``first`` marks a state exactly there) as
+    (position, state), two that reach one state set to None."""
     out = []
-    for i in np.flatnonzero(first | cross):
-        out.append([int(i), sts[i] if first[i] else _land(sts[i], sts[i + 1], value, branch.param)])
+    for i in where.tolist():
+        out.append([i, sts[i] if first[i] else _land(sts[i], sts[i + 1], value, branch.param)])
     # two crossings that reached one state cannot both be trusted
     for i in range(len(out)):
         for j in range(i + 1, len(out)):
@@ -370,7 +384,7 @@ def grid_states(branch, values) -> list:
     from .stability import floquet
     _check_branch(branch, "grid_states")
     values = checks.real_array(values, "values", -checks.FLOAT_LIMIT, checks.FLOAT_LIMIT, ndim=1)
-    found = [_crossings(branch, float(value)) for value in values]
+    found = _crossings_all(branch, values)
     _, v, piece = branch._ordered
     # every crossing in the branch's order: by position, and between two states by the value
     # in the direction the branch runs there

@@ -16,6 +16,7 @@ through the fold.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import warnings
 
 import numpy as np
@@ -162,22 +163,41 @@ def _single_valued(model, F, Omega, period, mode, harmonic, a_big):
     return abs(a - b) <= 1e-6 * max(a, b, 1e-300)
 
 
+def mms_folds(model, kind, mode, F, convention=None):
+    """The multiple-scales estimate of the folds of the frequency response at F̄ (primary or
+    superharmonic): (σ of the folds, read-only and sorted; the largest amplitude at the upper
+    fold, 0 without folds), both empty/0 where the analysis refuses the point.  Where the
+    harmonic-balance curves start, and how far the maps' rows go; computed once for equal
+    models (a map's row asks for its window and for its start), without ValidityWarnings
+    (only the folds' places are used)."""
+    from ..mms.conventions import resolve
+    return _mms_folds(model, kind, mode, float(F), resolve(convention))
+
+
+@functools.lru_cache(maxsize=256)
+def _mms_folds(model, kind, mode, F, convention):
+    from ..mms import primary, superharmonic
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            an = (primary(model, mode, convention=convention) if kind == "primary"
+                  else superharmonic(model, mode, F=F, convention=convention))
+            folds = np.array(an.frequency_folds(F)[0], float)
+            a_top = float(np.max(an.amplitudes(float(np.max(folds)), F) if kind == "primary"
+                                 else an.amplitudes(float(np.max(folds))))) if len(folds) else 0.0
+    except ValueError:
+        folds, a_top = np.zeros(0), 0.0
+    folds.setflags(write=False)
+    return folds, a_top
+
+
 def _outside_band(model, F, kind, mode, s0, s1, w):
     """A detuning at or left of ``s0`` where the response is single-valued: ``s0`` itself when it
     lies left of the multiple-scales band of folds (default convention), otherwise left of the
     band by half its width; the start is checked by solving from a small and from a large
     amplitude there, and moved further left while they differ."""
     period, harmonic, to_Omega, _ = KINDS[kind]
-    from ..mms import primary, superharmonic
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")           # ValidityWarnings: only the folds' places are used
-            an = primary(model, mode) if kind == "primary" else superharmonic(model, mode, F=F)
-            folds = an.frequency_folds(F)[0]
-            a_top = float(np.max(an.amplitudes(float(np.max(folds)), F) if kind == "primary"
-                                 else an.amplitudes(float(np.max(folds))))) if len(folds) else 0.0
-    except ValueError:
-        folds, a_top = np.zeros(0), 0.0
+    folds, a_top = mms_folds(model, kind, mode, float(F))
     if len(folds) == 0:
         return s0
     lo, hi = float(np.min(folds)), float(np.max(folds))

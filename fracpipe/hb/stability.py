@@ -64,7 +64,9 @@ import math
 
 import numpy as np
 
+from .. import checks
 from . import compiled
+from .solve import PeriodicState
 
 __all__ = ["Floquet", "floquet", "MARGIN", "KERNELS", "COMPILED_MAX_N"]
 
@@ -732,8 +734,6 @@ def floquet(state, previous=None, newton_steps=30, kernel="numba") -> Floquet:
     Floquet
         ``stable`` True/False when certified, None (with ``reason``) otherwise.
     """
-    from .solve import PeriodicState
-    from .. import checks
     checks.instance(state, "state", PeriodicState, "a fracpipe.hb.PeriodicState")
     if previous is not None and not isinstance(previous, Floquet):
         raise ValueError(f"previous must be a fracpipe.hb.Floquet or None, got {type(previous).__name__}")
