@@ -107,8 +107,11 @@ class Map:
     def plot(self, ax=None, *, title=None, colorbar=True):
         """The count as coloured cells with the boundaries (fold lines, existence bounds) drawn,
         in the book's style; returns the axes."""
+        from matplotlib.axes import Axes
         from .figures import style
         colorbar = checks.flag(colorbar, "colorbar")
+        title = checks.text(title, "title")
+        checks.instance(ax, "ax", Axes, "a matplotlib Axes", none=True)
         if ax is None:
             _, ax = style.figure()
         levels = np.arange(-0.5, max(3, int(self.count.max()) + 1) + 0.5)

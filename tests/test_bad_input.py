@@ -252,6 +252,11 @@ API = [
     ("branches-row-lengths", lambda: Branches.stack([1.0], [(np.array([1.0, 2.0]), np.array([True]))], "u"),
      "rows[0]"),
     ("branches-rebuilt-point-not-a-pair", lambda: Branches.rebuilt([1.0, 2.0], "u", lambda v: v), "rows[0]"),
+    ("map-plot-ax", lambda: __import__("fracpipe.maps").maps.stable_count(
+        "primary", ("sigma", [0.0, 0.1]), ("F", [10.0]), n_modes=1, progress=False).plot(ax=3), "ax"),
+    ("map-plot-title", lambda: __import__("fracpipe.maps").maps.stable_count(
+        "primary", ("sigma", [0.0, 0.1]), ("F", [10.0]), n_modes=1, progress=False).plot(title=["a", "b"]),
+     "title"),
     ("write-text-none", lambda: __import__("fracpipe.output").output.write_text("/tmp/fracpipe-never.txt", None),
      "text"),
 ]
