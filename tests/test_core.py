@@ -172,6 +172,18 @@ def test_thresholds_stop_at_the_float_spacing():
     assert [t.u for t in fine] == pytest.approx(m.critical_velocities, abs=1e-9)
 
 
+@pytest.mark.parametrize("supports", ["pinned-pinned", "clamped-clamped"])
+def test_fractional_divergence_is_found_at_the_critical_velocities(supports):
+    # with α < 1 the real root that divergence brings out of s = 0 grows like |det C1|^(1/α):
+    # Newton's method from the viscous estimates missed it, and the count changed late, as a
+    # "flutter" (u = 3.2985 against u_cr1 = 3.2969 at α = 0.3).  The parity of the positive real
+    # roots (det C1 < 0) counts it; the reference is K(u) singular (critical_velocities)
+    m = Model(Params(alpha=0.3), n_modes=2, supports=supports)
+    thr = linear.instability_thresholds(m, 1.25 * m.critical_velocities[1], n_grid=60)
+    assert [t.kind for t in thr] == ["divergence", "divergence"] and [t.n_unstable for t in thr] == [1, 2]
+    assert [t.u for t in thr] == pytest.approx(m.critical_velocities, abs=1e-9)
+
+
 def test_divergence_at_u_cr1():
     base = Model(Params(alpha=1.0, beta=0.2, eta_bar=1.0))
     uc = base.u_cr1

@@ -141,11 +141,27 @@ class Threshold:
     n_unstable: int
 
 
+def _diverged(model: Model) -> bool:
+    """det C1 < 0: an odd number of positive real roots (:func:`instability_thresholds`)."""
+    sign, _ = np.linalg.slogdet(np.asarray(model.stiffness, float))
+    return bool(sign < 0)
+
+
 def instability_thresholds(model: Model, u_max: float, n_grid: int = 400, tol: float = 1e-10) -> list:
     """Flow velocities at which the linear stability of ``model`` changes, 0 < u < u_max.
 
     The number of eigenvalues with positive real part is scanned on a grid and
-    each change is bisected; the crossing eigenvalue classifies the event.
+    each change is bisected; a change of the sign of det C1 (a real root through s = 0)
+    classifies it as a divergence, otherwise the crossing eigenvalue classifies it.
+
+    The count is certified in its real roots: det Q(s) is real for real s, equal to det C1
+    at s = 0 (the fractional term vanishes there for 0 < α ≤ 1) and positive for large s,
+    so det C1 < 0 if and only if the number of positive real roots is odd.  Where the roots
+    that :func:`eigenvalues` finds disagree with that parity, one positive real root is
+    missing from them and is counted: with α < 1, the root that divergence brings out of
+    s = 0 grows like |det C1|^{1/α}, too close to 0 for Newton's method from the viscous
+    estimates (α = 0.3 on the paper's pipe: counted from u = 3.2985 before 2026-12-21,
+    and as a flutter, where u_cr1 = 3.2969).
     """
     _model(model)
     u_max = checks.real(u_max, "u_max", 0.0, checks.FLOAT_LIMIT, lo_open=True)
@@ -153,8 +169,19 @@ def instability_thresholds(model: Model, u_max: float, n_grid: int = 400, tol: f
     tol = checks.real(tol, "tol", 0.0, lo_open=True)
 
     def n_unstable(u):
-        s = eigenvalues(model.replace(u=float(u)))
-        return int(np.sum(s.real > 0)), s
+        m = model.replace(u=float(u))
+        s = eigenvalues(m)
+        # each root once (two Newton runs may reach one root), then the parity of the real ones
+        distinct = []
+        for r in s.tolist():
+            if all(abs(r - q) > 1e-9 * (1.0 + abs(r)) for q in distinct):
+                distinct.append(r)
+        d = np.array(distinct, complex)
+        n = int(np.sum(d.real > 0))
+        real_up = int(np.sum((d.real > 0) & (np.abs(d.imag) <= 1e-9 * (1.0 + np.abs(d)))))
+        if (real_up % 2 == 1) != _diverged(m):
+            n += 1                                       # the real root near s = 0 (docstring)
+        return n, s
 
     grid = np.linspace(0.0, u_max, n_grid)
     counts = [n_unstable(u)[0] for u in grid]
@@ -176,6 +203,8 @@ def instability_thresholds(model: Model, u_max: float, n_grid: int = 400, tol: f
         crossing = s[np.argmin(np.abs(s.real))]
         if c_hi < c_lo:
             kind = "restabilisation"
+        elif _diverged(model.replace(u=float(lo))) != _diverged(model.replace(u=float(hi))):
+            kind = "divergence"
         else:
             kind = "divergence" if abs(crossing.imag) < 1e-6 else "flutter"
         out.append(Threshold(u=float(0.5 * (lo + hi)), kind=kind, n_unstable=c_hi))
