@@ -53,6 +53,14 @@ def eigenvalues(model: Model, *, tol=1e-13, maxiter=50) -> np.ndarray:
     ndarray of complex, shape (2N,)
         ``s = Re s + i Im s``: Im s is the damped frequency, −Re s the damping
         (Re s > 0 means instability: divergence if Im s = 0, flutter otherwise).
+
+    Notes
+    -----
+    For α < 1 each root is Newton's method from the viscous estimate of the companion
+    linearisation (α = 1), so a root the estimates do not lead to is not among them: beyond
+    divergence the real root near s = 0 (it grows like |det C1|^{1/α}), where two estimates
+    may then reach one root, which appears twice.  :func:`instability_thresholds` counts the
+    unstable roots with a certificate for the real ones.
     """
     _model(model)
     tol = checks.real(tol, "tol", 0.0, lo_open=True)
