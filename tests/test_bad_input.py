@@ -257,6 +257,15 @@ API = [
     ("map-plot-title", lambda: __import__("fracpipe.maps").maps.stable_count(
         "primary", ("sigma", [0.0, 0.1]), ("F", [10.0]), n_modes=1, progress=False).plot(title=["a", "b"]),
      "title"),
+    # ---- an undamped model at a natural frequency: the linear start is unbounded (numpy's
+    # "Singular matrix" before 2026-12-21); a guess starts Newton's method instead
+    ("hb-undamped-resonance", lambda: hb.solve(Model(Params(eta_bar=0.0), n_modes=1), 10.0,
+                                               float(Model(Params(eta_bar=0.0), n_modes=1).omega[0])), "guess="),
+    ("hb-undamped-resonance-guess-valid", lambda: hb.solve(Model(Params(eta_bar=0.0), n_modes=1), 10.0,
+                                                           float(Model(Params(eta_bar=0.0), n_modes=1).omega[0]),
+                                                           guess=0.5).x, None),
+    ("pipe-replace-unknown", lambda: PhysicalPipe(E=1e9, E_star=1e7, alpha=0.3, I=1e-8, A=1e-4, L=1.0, M=0.5, m=1,
+                                                  U=1, T=100).replace(LL=2.0), "'LL'"),
     ("write-text-none", lambda: __import__("fracpipe.output").output.write_text("/tmp/fracpipe-never.txt", None),
      "text"),
 ]

@@ -313,7 +313,17 @@ def solve(model: Model, F, Omega, *, period=1, guess=None, mode=1, harmonic=1, n
     else:
         harmonic = checks.integer(harmonic, "harmonic", 1, H)
     lin = HBSystem(model, period, H)
-    c_lin = lin.complex_harmonics(lin.linear_solution(Omega, F))
+    try:
+        c_lin = lin.complex_harmonics(lin.linear_solution(Omega, F))
+    except np.linalg.LinAlgError:
+        # no damping (eta_bar=0) and a harmonic of Omega/period on a natural frequency: the linear
+        # response is unbounded, so it cannot start Newton's method; a guess can (the rest zero)
+        if guess is None:
+            raise ValueError(f"Omega={Omega!r}: a harmonic of Omega/period={Omega / period:.8g} is a natural "
+                             f"frequency of the undamped model (eta_bar={model.params.eta_bar!r}), where the linear "
+                             f"response that starts Newton's method is unbounded: give guess=, an amplitude of "
+                             f"the resonant harmonic to start from") from None
+        c_lin = lin.complex_harmonics(np.zeros(lin.fvec.size))
     if guess is None:
         starts = [c_lin]
     else:

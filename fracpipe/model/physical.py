@@ -153,7 +153,12 @@ class PhysicalPipe:
         return Model(self.params, n_modes=n_modes, supports=self.supports)
 
     def replace(self, **changes) -> "PhysicalPipe":
-        """A copy with some properties changed (validated again)."""
+        """A copy with some properties changed (validated again); a name that is not a property
+        is a ValueError listing them."""
+        names = [f.name for f in dataclasses.fields(self)]
+        for k in changes:
+            if k not in names:
+                raise ValueError(f"{k!r} is not a property of PhysicalPipe: choose among {', '.join(names)}")
         return dataclasses.replace(self, **changes)
 
     # ------------------------------------------------------------------ SI <-> dimensionless
