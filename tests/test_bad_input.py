@@ -264,6 +264,8 @@ API = [
     ("hb-undamped-resonance-guess-valid", lambda: hb.solve(Model(Params(eta_bar=0.0), n_modes=1), 10.0,
                                                            float(Model(Params(eta_bar=0.0), n_modes=1).omega[0]),
                                                            guess=0.5).x, None),
+    ("sub-mms-undamped", lambda: subharmonic(Model(Params(eta_bar=0.0), n_modes=1), 1, F=300.0).frequency_response(
+        (0.5, 2.0)), "eta_bar=0"),
     ("pipe-replace-unknown", lambda: PhysicalPipe(E=1e9, E_star=1e7, alpha=0.3, I=1e-8, A=1e-4, L=1.0, M=0.5, m=1,
                                                   U=1, T=100).replace(LL=2.0), "'LL'"),
     ("write-text-none", lambda: __import__("fracpipe.output").output.write_text("/tmp/fracpipe-never.txt", None),

@@ -627,6 +627,11 @@ class SubharmonicFlow(PhaseFlow):
         return c > self._fold_cot(sigma)
 
     def _plan(self, s0, s1, frozen):
+        if frozen[1] <= 0:
+            # a = μ√(1 + c²)/g: without damping every c gives a = 0 and the fold is at c = ∞
+            raise ValueError("eta_bar=0 leaves the subharmonic undamped: the curve traced by its phase "
+                             "degenerates (a = μ√(1 + c²)/g = 0 for every phase); choose eta_bar > 0, or its "
+                             "states on a grid of sigma (.branches)")
         s_min, a_min = self.existence_point()
         if not s_min < s1:
             return None
