@@ -206,6 +206,26 @@ def test_floquet_checks_its_input():
         hb.floquet(lower, previous=3)
 
 
+def test_a_vector_with_nothing_on_the_harmonics_is_left_unrefined():
+    # a warm start's vector shifted out of the strip's blocks is zero: the compiled Newton
+    # iteration divided by its norm (numba's ZeroDivisionError, from a map of a heavily damped
+    # pipe) before 2026-12-21; both kernels now leave it unconverged and refine the others
+    st = hb.solve(Model(Params(alpha=0.3), n_modes=1), 50.0, 6.9)
+    ref = hb.floquet(st)
+    lams, V = ref._track[1], ref._track[2]
+    for kernel in ("numba", "numpy"):
+        P = stability._hill(st, kernel)
+        start = np.r_[lams, lams[:1]]
+        W = np.concatenate([V, np.zeros((V.shape[0], 1))], axis=1)
+        out, _, done = stability._refine(P, start, W, 30)
+        assert done[:-1].all() and not done[-1] and out[-1] == start[-1]
+        assert np.max(np.abs(out[:-1] - lams)) <= 1e-8 * (1 + np.max(np.abs(lams)))
+    # the map that raised: an overdamped pipe (eta_bar = 1e4), one stable state at each point
+    mp = maps.stable_count("primary", ("sigma", np.linspace(-0.3, 0.3, 4)), ("F", [10.0]),
+                           params=Params(eta_bar=1e4), method="hb", progress=False)
+    assert mp.count.tolist() == [[1, 1, 1, 1]] and not mp.undetermined.any()
+
+
 def test_compiled_kernels_agree_with_the_numpy_reference():
     # fracpipe.hb.compiled against the NumPy path it replaces: T and T' (on and off the
     # imaginary axis, where s^alpha has its own rule), the certificate's integrand and phase,

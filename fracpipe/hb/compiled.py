@@ -365,6 +365,10 @@ def refine(lams, V, k, w, J, I, G, C1, C3, alpha, steps):
         nrm = 0.0
         for i in range(n):
             nrm += V[i, b].real ** 2 + V[i, b].imag ** 2
+        if not (nrm > 0.0 and math.isfinite(nrm)):
+            # a vector with nothing on these harmonics (shifted out of the strip's blocks):
+            # nothing to refine, not converged (it divided by zero before 2026-12-21)
+            continue
         c = np.empty(n, np.complex128)
         v = np.empty(n, np.complex128)
         for i in range(n):

@@ -257,10 +257,12 @@ def _refine(P: _Hill, lams, V, newton_steps):
         if ok:
             return out, V1, done
         # an exactly singular T: the reference path handles it (least squares)
-    C = V / np.linalg.norm(V, axis=0)
+    norms = np.linalg.norm(V, axis=0)
+    empty = ~(norms > 0) | ~np.isfinite(norms)              # nothing to refine (as the kernel)
+    C = V / np.where(empty, 1.0, norms)
     V = C.copy()
     done = np.zeros(lams.size, bool)
-    failed = np.zeros(lams.size, bool)
+    failed = empty.copy()
     for _ in range(newton_steps):
         act = np.flatnonzero(~done & ~failed)
         if act.size == 0:
