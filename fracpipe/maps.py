@@ -404,8 +404,19 @@ def _hb_row(row):
             folds = mms_folds(model, row.kind, row.mode, F, row.convention)[0]     # (frequency_branch's too)
             if len(folds):
                 hi = max(hi, float(np.max(folds)) + 0.3 * abs(float(np.max(folds)) - row.x.min()) + pad)
-            br = frequency_branch(model, F, (row.x.min() - pad, hi), kind=row.kind, mode=row.mode,
-                                  ds_max=DS_MAP, stability=False)
+            try:
+                br = frequency_branch(model, F, (row.x.min() - pad, hi), kind=row.kind, mode=row.mode,
+                                      ds_max=DS_MAP, stability=False)
+            except ValueError as e:
+                span = float(row.x.max() - row.x.min()) + 1e-12
+                if not (len(folds) and float(np.max(folds)) - float(row.x.max()) > 100.0 * span):
+                    raise
+                # stopping short of the fold would miss the branches that come back: say why instead
+                raise ValueError(f"the multiple-scales estimate puts the upper fold of this row at "
+                                 f"sigma={float(np.max(folds)):.6g}, far beyond the map's sigma (up to "
+                                 f"{float(row.x.max()):.6g}), and the harmonic balance cannot follow the branch "
+                                 f"there and back ({e}); the response is nearly undamped: raise eta_bar or "
+                                 f"alpha, or take method='mms'") from None
             w = float(model.omega[row.mode - 1])
             return _crossings(br, row.x, lambda g: RESONANCES[row.kind].Omega(g, w))
         c = _force_curve(row, model, sigma, float(row.x.max()))

@@ -266,6 +266,11 @@ API = [
                                                            guess=0.5).x, None),
     ("sub-mms-undamped", lambda: subharmonic(Model(Params(eta_bar=0.0), n_modes=1), 1, F=300.0).frequency_response(
         (0.5, 2.0)), "eta_bar=0"),
+    # a nearly undamped pipe (alpha = 1e-6): the MMS fold of the HB map's row is far beyond the
+    # continuation's reach (an internal "stop=1.9e8 is outside the valid range" before 2026-12-21)
+    ("map-hb-fold-out-of-reach", lambda: __import__("fracpipe.maps").maps.stable_count(
+        "primary", ("sigma", np.linspace(-0.3, 0.3, 4)), ("F", [10.0]), params=Params(alpha=1e-6), method="hb",
+        progress=False), "raise eta_bar or alpha"),
     ("pipe-replace-unknown", lambda: PhysicalPipe(E=1e9, E_star=1e7, alpha=0.3, I=1e-8, A=1e-4, L=1.0, M=0.5, m=1,
                                                   U=1, T=100).replace(LL=2.0), "'LL'"),
     ("write-text-none", lambda: __import__("fracpipe.output").output.write_text("/tmp/fracpipe-never.txt", None),
