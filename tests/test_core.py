@@ -184,6 +184,17 @@ def test_fractional_divergence_is_found_at_the_critical_velocities(supports):
     assert [t.u for t in thr] == pytest.approx(m.critical_velocities, abs=1e-9)
 
 
+def test_a_velocity_sweep_finds_the_fractional_divergence_at_its_grid_point():
+    # the same class as the thresholds: LinearSweep.first_instability read the eigenvalues, which
+    # miss the real root near s = 0 with alpha < 1 (3.299 on this grid before 2026-12-21)
+    m = Model(Params(alpha=0.3), n_modes=2)
+    u = np.linspace(3.28, 3.31, 31)
+    sweep = linear.sweep_velocity(m, u)
+    assert sweep.first_instability() == u[np.argmax(u > m.critical_velocities[0])]
+    uc1, uc2 = m.critical_velocities
+    assert [linear.unstable_count(m.replace(u=v)) for v in (0.5 * uc1, 0.5 * (uc1 + uc2), 1.02 * uc2)] == [0, 1, 2]
+
+
 def test_divergence_at_u_cr1():
     base = Model(Params(alpha=1.0, beta=0.2, eta_bar=1.0))
     uc = base.u_cr1

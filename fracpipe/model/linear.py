@@ -22,7 +22,7 @@ import numpy as np
 from .. import checks
 from .galerkin import Model
 
-__all__ = ["eigenvalues", "LinearSweep", "sweep_velocity", "Threshold", "instability_thresholds"]
+__all__ = ["eigenvalues", "LinearSweep", "sweep_velocity", "Threshold", "instability_thresholds", "unstable_count"]
 
 
 def _model(model):
@@ -97,10 +97,15 @@ class LinearSweep:
     s : ndarray of complex, shape (M, 2N)
         Eigenvalues at each u, sorted by imaginary part (upper half first after
         the conjugates: columns ``N …2N−1`` have Im s ≥ 0).
+    n_unstable : ndarray of int, shape (M,), optional
+        The number of roots with Re s > 0 at each u, certified in its real roots
+        (:func:`unstable_count`: with α < 1 it counts the real root near s = 0 that ``s``
+        misses just beyond divergence); :func:`sweep_velocity` fills it.
     """
 
     u: np.ndarray
     s: np.ndarray
+    n_unstable: np.ndarray | None = None
 
     @property
     def frequencies(self) -> np.ndarray:
@@ -115,8 +120,12 @@ class LinearSweep:
         return self.s[:, n:].real
 
     def first_instability(self) -> float:
-        """Smallest swept u at which some eigenvalue has Re s > 0 (NaN if none)."""
-        unstable = (self.s.real > 1e-12).any(axis=1)
+        """Smallest swept u at which some root has Re s > 0: by :attr:`n_unstable` when the
+        sweep has it, otherwise by the eigenvalues ``s`` (NaN if none)."""
+        if self.n_unstable is not None:
+            unstable = np.asarray(self.n_unstable) > 0
+        else:
+            unstable = (self.s.real > 1e-12).any(axis=1)
         return float(self.u[np.argmax(unstable)]) if unstable.any() else float("nan")
 
 
@@ -125,8 +134,9 @@ def sweep_velocity(model: Model, u) -> LinearSweep:
     _model(model)
     u = checks.real_array(u, "u", 0.0, ndim=1)
     checks.limit(u.size, 100_000, f"a velocity sweep of {u.size} points", "(a shorter u array; the limit)")
-    s = np.array([eigenvalues(model.replace(u=float(ui))) for ui in u])
-    return LinearSweep(u=u, s=s)
+    models = [model.replace(u=float(ui)) for ui in u]
+    s = np.array([eigenvalues(m) for m in models])
+    return LinearSweep(u=u, s=s, n_unstable=np.array([unstable_count(m, si) for m, si in zip(models, s)], int))
 
 
 @dataclass(frozen=True)
@@ -147,6 +157,26 @@ class Threshold:
     u: float
     kind: str
     n_unstable: int
+
+
+def unstable_count(model: Model, s=None) -> int:
+    """The number of roots of det Q(s) with Re s > 0, certified in its real ones
+    (:func:`instability_thresholds`): the distinct roots of ``s`` (default
+    :func:`eigenvalues`) with Re s > 0, and one more where the parity of their real ones
+    disagrees with the sign of det C1."""
+    _model(model)
+    s = eigenvalues(model) if s is None else np.asarray(s, complex)
+    # each root once (two Newton runs may reach one root), then the parity of the real ones
+    distinct = []
+    for r in s.tolist():
+        if all(abs(r - q) > 1e-9 * (1.0 + abs(r)) for q in distinct):
+            distinct.append(r)
+    d = np.array(distinct, complex)
+    n = int(np.sum(d.real > 0))
+    real_up = int(np.sum((d.real > 0) & (np.abs(d.imag) <= 1e-9 * (1.0 + np.abs(d)))))
+    if (real_up % 2 == 1) != _diverged(model):
+        n += 1                                       # the real root near s = 0 (instability_thresholds)
+    return n
 
 
 def _diverged(model: Model) -> bool:
@@ -179,17 +209,7 @@ def instability_thresholds(model: Model, u_max: float, n_grid: int = 400, tol: f
     def n_unstable(u):
         m = model.replace(u=float(u))
         s = eigenvalues(m)
-        # each root once (two Newton runs may reach one root), then the parity of the real ones
-        distinct = []
-        for r in s.tolist():
-            if all(abs(r - q) > 1e-9 * (1.0 + abs(r)) for q in distinct):
-                distinct.append(r)
-        d = np.array(distinct, complex)
-        n = int(np.sum(d.real > 0))
-        real_up = int(np.sum((d.real > 0) & (np.abs(d.imag) <= 1e-9 * (1.0 + np.abs(d)))))
-        if (real_up % 2 == 1) != _diverged(m):
-            n += 1                                       # the real root near s = 0 (docstring)
-        return n, s
+        return unstable_count(m, s), s
 
     grid = np.linspace(0.0, u_max, n_grid)
     counts = [n_unstable(u)[0] for u in grid]
