@@ -184,6 +184,23 @@ def test_fractional_divergence_is_found_at_the_critical_velocities(supports):
     assert [t.u for t in thr] == pytest.approx(m.critical_velocities, abs=1e-9)
 
 
+@pytest.mark.parametrize("supports, n_modes, beta, eps, gamma", [
+    ("clamped-pinned", 2, 0.43192536929819614, 0.005, 0.5),
+    ("clamped-clamped", 3, 0.129305263954262, 0.002, 1.0)])
+def test_divergences_are_found_where_newton_stalls_or_a_change_follows_close(supports, n_modes, beta, eps, gamma):
+    # two models of a random audit (alpha = 0.5, eta_bar = 0.2).  Clamped-pinned: just below
+    # u_cr1 Newton's method stalls near the branch point s = 0 and left 0.0377 ± 1e-4 i, not a
+    # root (Q(s) singular only to 8e-5), counted as a "flutter" at 3.335091; clamped-clamped:
+    # the second divergence and a restabilisation 0.0037 after it fell in one grid cell, and
+    # only the restabilisation was reported.  Every divergence is at a critical velocity
+    m = Model(Params(alpha=0.5, eta_bar=0.2, beta=beta, eps=eps, gamma=gamma), n_modes=n_modes, supports=supports)
+    cv = m.critical_velocities
+    thr = linear.instability_thresholds(m, 1.15 * cv[1], n_grid=80)
+    div = [t.u for t in thr if t.kind == "divergence"]
+    assert div == pytest.approx(list(cv[:2]), abs=1e-8)
+    assert thr[0].kind == "divergence" and thr[0].n_unstable == 1
+
+
 def test_a_velocity_sweep_finds_the_fractional_divergence_at_its_grid_point():
     # the same class as the thresholds: LinearSweep.first_instability read the eigenvalues, which
     # miss the real root near s = 0 with alpha < 1 (3.299 on this grid before 2026-12-21)

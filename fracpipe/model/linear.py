@@ -161,16 +161,20 @@ class Threshold:
 
 def unstable_count(model: Model, s=None) -> int:
     """The number of roots of det Q(s) with Re s > 0, certified in its real ones
-    (:func:`instability_thresholds`): the distinct roots of ``s`` (default
-    :func:`eigenvalues`) with Re s > 0, and one more where the parity of their real ones
+    (:func:`instability_thresholds`): the distinct values of ``s`` (default
+    :func:`eigenvalues`) with Re s > 0 that are roots (Q(s) singular to 1e-8 of its norm: a
+    Newton iteration that did not converge, near the branch point s = 0 just before divergence,
+    leaves a value that is not one), and one more where the parity of their real ones
     disagrees with the sign of det C1."""
     _model(model)
     s = eigenvalues(model) if s is None else np.asarray(s, complex)
     # each root once (two Newton runs may reach one root), then the parity of the real ones
     distinct = []
     for r in s.tolist():
-        if all(abs(r - q) > 1e-9 * (1.0 + abs(r)) for q in distinct):
-            distinct.append(r)
+        if r.real > 0 and all(abs(r - q) > 1e-9 * (1.0 + abs(r)) for q in distinct):
+            sv = np.linalg.svd(model.dynamic_stiffness(r), compute_uv=False)
+            if sv[-1] <= 1e-8 * sv[0]:
+                distinct.append(r)
     d = np.array(distinct, complex)
     n = int(np.sum(d.real > 0))
     real_up = int(np.sum((d.real > 0) & (np.abs(d.imag) <= 1e-9 * (1.0 + np.abs(d)))))
@@ -212,6 +216,14 @@ def instability_thresholds(model: Model, u_max: float, n_grid: int = 400, tol: f
         return unstable_count(m, s), s
 
     grid = np.linspace(0.0, u_max, n_grid)
+    # every divergence on a cell of its own: the grid takes the critical velocities (K(u)
+    # singular) from both sides, so that a change close after one (a restabilisation, a flutter)
+    # is not merged with it inside one cell
+    cv = [float(c) for c in model.critical_velocities if 0.0 < c < u_max]
+    if cv:
+        near = [c * (1.0 + f) for c in cv for f in (-1e-9, 1e-9)]
+        grid = np.unique(np.concatenate([grid, np.clip(near, 0.0, u_max)]))
+    n_grid = grid.size
     counts = [n_unstable(u)[0] for u in grid]
     out = []
     for i in range(1, n_grid):
