@@ -402,18 +402,18 @@ def _hb_row(row):
             # the window on top comes back inside it
             hi = row.x.max() + pad
             folds = mms_folds(model, row.kind, row.mode, F, row.convention)[0]     # (frequency_branch's too)
+            top = float(np.max(folds)) if len(folds) else -np.inf                # the upper fold
             if len(folds):
-                hi = max(hi, float(np.max(folds)) + 0.3 * abs(float(np.max(folds)) - row.x.min()) + pad)
+                hi = max(hi, top + 0.3 * abs(top - row.x.min()) + pad)
             try:
                 br = frequency_branch(model, F, (row.x.min() - pad, hi), kind=row.kind, mode=row.mode,
                                       ds_max=DS_MAP, stability=False)
             except ValueError as e:
-                span = float(row.x.max() - row.x.min()) + 1e-12
-                if not (len(folds) and float(np.max(folds)) - float(row.x.max()) > 100.0 * span):
+                if not top - row.x.max() > 100.0 * (row.x.max() - row.x.min() + 1e-12):
                     raise
                 # stopping short of the fold would miss the branches that come back: say why instead
                 raise ValueError(f"the multiple-scales estimate puts the upper fold of this row at "
-                                 f"sigma={float(np.max(folds)):.6g}, far beyond the map's sigma (up to "
+                                 f"sigma={top:.6g}, far beyond the map's sigma (up to "
                                  f"{float(row.x.max()):.6g}), and the harmonic balance cannot follow the branch "
                                  f"there and back ({e}); the response is nearly undamped: raise eta_bar or "
                                  f"alpha, or take method='mms'") from None

@@ -175,9 +175,9 @@ def unstable_count(model: Model, s=None) -> int:
             sv = np.linalg.svd(model.dynamic_stiffness(r), compute_uv=False)
             if sv[-1] <= 1e-8 * sv[0]:
                 distinct.append(r)
-    d = np.array(distinct, complex)
-    n = int(np.sum(d.real > 0))
-    real_up = int(np.sum((d.real > 0) & (np.abs(d.imag) <= 1e-9 * (1.0 + np.abs(d)))))
+    d = np.array(distinct, complex)                   # (all with Re s > 0)
+    n = d.size
+    real_up = int(np.sum(np.abs(d.imag) <= 1e-9 * (1.0 + np.abs(d))))
     if (real_up % 2 == 1) != _diverged(model):
         n += 1                                       # the real root near s = 0 (instability_thresholds)
     return n

@@ -109,12 +109,8 @@ class Params:
         Raises
         ------
         ValueError
-            For a name that is not a field of :class:`Params`.
+            For a name that is not a field of :class:`Params` (:func:`checked_init`).
         """
-        names = [f.name for f in dataclasses.fields(self)]
-        for k in changes:
-            if k not in names:
-                raise ValueError(f"{k!r} is not a parameter: choose among {', '.join(names)}")
         return dataclasses.replace(self, **changes)
 
     def to_dict(self) -> dict:
@@ -163,19 +159,24 @@ class Params:
                             eps=eps, xi0=xi0).params
 
 
-def _checked_init(init):
-    """Unknown keywords are a ValueError naming them and the fields (not the generated TypeError)."""
-    names = [f.name for f in dataclasses.fields(Params)]
+def checked_init(cls, what):
+    """Give the dataclass ``cls`` an ``__init__`` (and so a ``dataclasses.replace``) where an
+    unknown keyword is a ValueError naming it and the fields (``what``: "is not a …"), and too
+    many values one naming the fields, not the generated TypeError."""
+    names = [f.name for f in dataclasses.fields(cls)]
+    init = cls.__init__
 
     @functools.wraps(init)
     def __init__(self, *args, **kwargs):
         unknown = [k for k in kwargs if k not in names]
         if unknown:
-            raise ValueError(f"{unknown[0]!r} is not a parameter: choose among {', '.join(names)}")
+            raise ValueError(f"{unknown[0]!r} is not a {what}: choose among {', '.join(names)}")
         if len(args) > len(names):
-            raise ValueError(f"Params takes at most {len(names)} values ({', '.join(names)}), got {len(args)}")
+            raise ValueError(f"{cls.__name__} takes at most {len(names)} values ({', '.join(names)}), "
+                             f"got {len(args)}")
         init(self, *args, **kwargs)
-    return __init__
+    cls.__init__ = __init__
+    return cls
 
 
-Params.__init__ = _checked_init(Params.__init__)
+checked_init(Params, "parameter")

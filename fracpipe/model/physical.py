@@ -25,7 +25,7 @@ import numpy as np
 from .. import checks
 from .galerkin import Model, mode_shape
 from .modes import check_supports, shape
-from .params import Params
+from .params import Params, checked_init
 
 __all__ = ["PhysicalPipe"]
 
@@ -126,14 +126,14 @@ class PhysicalPipe:
         """The dimensionless :class:`Params` (Eq. (10) with the corrected time scale)."""
         # in NumPy's floats: a product that overflows is inf and a quotient by one that underflows
         # is inf or NaN (where Python's floats raise), which Params refuses, naming the SI values
-        E, E_star, I, A, L, M, m, U, T = (np.float64(getattr(self, k)) for k in
-                                          ("E", "E_star", "I", "A", "L", "M", "m", "U", "T"))
+        E, E_star, I, A, L, M, m, U, T, eps, alpha, t0, c0 = map(np.float64, (
+            self.E, self.E_star, self.I, self.A, self.L, self.M, self.m, self.U, self.T, self.eps, self.alpha,
+            self.time_scale, self.speed_scale))
         with np.errstate(all="ignore"):
             beta = M / (M + m)
             gamma = E * I / (T * L**2)
-            eta = E_star * I / (T * L**2) * np.float64(self.time_scale) ** (-np.float64(self.alpha))
-            derived = dict(gamma=gamma, chi=E * A / (np.float64(self.eps) * T), eta_bar=eta / np.float64(self.eps),
-                           beta=beta, u=U / np.float64(self.speed_scale))
+            eta = E_star * I / (T * L**2) * t0 ** (-alpha)
+            derived = dict(gamma=gamma, chi=E * A / (eps * T), eta_bar=eta / eps, beta=beta, u=U / c0)
         derived = {k: float(v) for k, v in derived.items()}
         try:
             return Params(eps=self.eps, alpha=self.alpha, xi0=self.xi0, **derived)
@@ -153,12 +153,8 @@ class PhysicalPipe:
         return Model(self.params, n_modes=n_modes, supports=self.supports)
 
     def replace(self, **changes) -> "PhysicalPipe":
-        """A copy with some properties changed (validated again); a name that is not a property
-        is a ValueError listing them."""
-        names = [f.name for f in dataclasses.fields(self)]
-        for k in changes:
-            if k not in names:
-                raise ValueError(f"{k!r} is not a property of PhysicalPipe: choose among {', '.join(names)}")
+        """A copy with some properties changed (validated again; an unknown name is a ValueError
+        listing them, :func:`~fracpipe.model.params.checked_init`)."""
         return dataclasses.replace(self, **changes)
 
     # ------------------------------------------------------------------ SI <-> dimensionless
@@ -227,3 +223,6 @@ class PhysicalPipe:
                              f"its displacement is zero there; choose a point where the mode moves")
         return curve.converted(lambda s: self.hertz(resonance.Omega(s)), scale,
                                name="frequency_Hz", a_name="displacement_m")
+
+
+checked_init(PhysicalPipe, "property of PhysicalPipe")
